@@ -2,13 +2,19 @@
 
 * Point probes (pressure, velocity) use the Shepard-corrected kernel interpolation over fluid
   particles, f(r) = sum_j V_j f_j W(r - r_j) / sum_j V_j W(r - r_j), which reproduces a constant
-  exactly and has no bias from a truncated support near the free surface.
+  exactly everywhere and a linear field on a regular lattice's interior. Where the free surface
+  truncates the support, a field that varies with depth reads biased towards the deeper values:
+  hydrostatic pressure reads +64% high half a spacing below the surface, +11% at one spacing,
+  exact from 2h (tests/test_probes.py). Wave-tank probe columns stop 2h below the trough.
 * A wave gauge samples the unnormalised kernel sum S(z) = sum_j V_j W(r - r_j) over fluid
   particles on its vertical line at spacing dx/4, scanning from the top down; the surface is the
   first height where S reaches 1/2 (linear interpolation between samples). S is 1 in the bulk and,
   the kernel being symmetric, 1/2 on the edge of a uniformly filled half-plane, so a flat lattice
-  whose top particles sit dx/2 below z = 0 reads 0. Splashes separated from the surface by more
-  than the kernel support are seen only if S reaches 1/2 inside them.
+  whose top particles sit dx/2 below z = 0 reads 0 (within 4e-4 dx). Only fluid particles count,
+  so within about 2 dx of a side wall the sum is truncated sideways and the gauge reads low (-0.29
+  dx at the first column's centre, -1.6 dx on the wall line): keep gauges 2 dx off walls.
+  Splashes separated from the surface by more than the kernel support are seen only if S reaches
+  1/2 inside them.
 
 Search: particles are binned in cells of size ``cell_size`` >= 2h + skin, and have moved at most
 skin/2 since, so the 3x3 cells around a point hold every particle within 2h of it.
