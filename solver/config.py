@@ -37,7 +37,7 @@ class Field:
 
     default: Any
     doc: str
-    type: type | str = float  # float, int, str, bool, or "records" (a list of mappings)
+    type: type | str = float  # float, int, str, bool, "floats" (a list of numbers, range per item) or "records" (a list of mappings)
     choices: tuple = ()
     gt: float | None = None
     ge: float | None = None
@@ -153,6 +153,13 @@ def _coerce(path: str, spec: Field, value):
                 raise ConfigError(f"{path}[{k}]", f"must be a mapping with keys {', '.join(spec.item)}")
             records.append(validate(item, spec.item, f"{path}[{k}]", fill_defaults=True))
         return records
+    if kind == "floats":
+        if not isinstance(value, list):
+            raise ConfigError(path, f"must be a list of numbers, got {value!r}")
+        from dataclasses import replace
+
+        item = replace(spec, type=float, nullable=False)
+        return [_coerce(f"{path}[{k}]", item, v) for k, v in enumerate(value)]
     if kind is bool:
         if not isinstance(value, bool):
             raise ConfigError(path, f"must be true or false, got {value!r}")

@@ -16,7 +16,7 @@ from scipy.sparse import linalg as splinalg
 from . import isph, wcsph
 from .errors import HealthError
 from .kernels import kernel_id
-from .motion import apply_motions
+from .motion import apply_motions, set_accelerations, set_velocities
 from .free_surface import arc_free_surface, divergence_free_surface, position_divergence
 from .neighbours import VerletList
 from .particles import FLUID
@@ -56,8 +56,11 @@ class WcsphIntegrator:
         self.neighbours = VerletList(self.h, cfg.wcsph.neighbour_skin * self.h)
         n = self.particles.n
         self.extrapolated_walls = cfg.wcsph.boundary == "extrapolated"
-        # fixed walls do not accelerate; moving objects will fill in their prescribed acceleration
-        self.wall_ax = self.wall_az = np.zeros(n if self.extrapolated_walls else 1)
+        self.split_depth = cfg.wcsph.split_depth * self.h if cfg.wcsph.pressure_gradient == "hydrostatic_split" else 0.0
+        self.damping = scene.damping
+        # per-particle wall acceleration for the extrapolated dummy pressure: zero on fixed walls,
+        # the prescribed acceleration on moving groups (DBC dummies do not use it)
+        self.wall_ax, self.wall_az = np.zeros(n if self.extrapolated_walls else 1), np.zeros(n if self.extrapolated_walls else 1)
         self.ax, self.az, self.drho, self.mu_max = (np.zeros(n) for _ in range(4))
         self.x_n, self.z_n, self.u_n, self.w_n, self.rho_n = (np.zeros(n) for _ in range(5))
         self.shifting = cfg.shifting.coefficient if cfg.wcsph.shifting else 0.0
@@ -66,16 +69,18 @@ class WcsphIntegrator:
             self.shift_x, self.shift_z = np.zeros(n), np.zeros(n)
         self._half_move = 0.0
 
-    def _rates(self):
+    def _rates(self, t: float):
         p = self.particles
         nl = self.neighbours
         wcsph.equation_of_state(p.rho, self.rho0, self.c0, p.p)
         if self.extrapolated_walls:
+            if self.motions:
+                set_accelerations(self.wall_ax, self.wall_az, p.group, self.motions, t)
             wcsph.extrapolate_wall_pressure(p.x, p.z, p.rho, p.p, p.kind, nl.start, nl.index, self.kernel, self.h, self.rho0, self.c0, self.g, self.wall_ax, self.wall_az)
         wcsph.rates(
             p.x, p.z, p.u, p.w, p.rho, p.p, p.mass, p.kind, nl.start, nl.index,
             self.kernel, self.h, self.c0, self.rho0, self.g,
-            self.viscosity, self.alpha, self.nu, self.diffusion, self.delta, self.boundary_forces, not self.extrapolated_walls,
+            self.viscosity, self.alpha, self.nu, self.diffusion, self.delta, self.boundary_forces, not self.extrapolated_walls, self.split_depth,
             self.ax, self.az, self.drho, self.mu_max,
         )
 
@@ -87,20 +92,22 @@ class WcsphIntegrator:
         p, nl = self.particles, self.neighbours
         if nl.stale(p, self._half_move):
             nl.build(p)
-        self._rates()
+        self._rates(t)
         dt = min(self.time_step(), t_end - t)
         half_move = 0.5 * dt * wcsph.max_speed(p.u, p.w)
         if nl.stale(p, half_move):
             nl.build(p)  # rare: this step moves faster than the last one predicted
-            self._rates()
+            self._rates(t)
         self._half_move = 1.5 * half_move
         wcsph.predictor(p.x, p.z, p.u, p.w, p.rho, self.ax, self.az, self.drho, p.kind, self.rho0, 0.5 * dt, self.x_n, self.z_n, self.u_n, self.w_n, self.rho_n)
         if self.motions:
             apply_motions(p, self.motions, t + 0.5 * dt)
-        self._rates()
+        self._rates(t + 0.5 * dt)
         wcsph.corrector(p.x, p.z, p.u, p.w, p.rho, self.ax, self.az, self.drho, p.kind, self.rho0, dt, self.x_n, self.z_n, self.u_n, self.w_n, self.rho_n)
         if self.motions:
             apply_motions(p, self.motions, t + dt)
+        if self.damping is not None:
+            self.damping.apply(p, dt)
         if self.shifting:
             self._shift(dt)
         return dt
@@ -153,7 +160,8 @@ class IsphIntegrator:
         self.us, self.ws, self.u_old, self.w_old, self.div, self.ax, self.az = (np.zeros(n) for _ in range(7))
         self.lxx, self.lxz, self.lzz = np.ones(n), np.zeros(n), np.ones(n)
         self.du, self.dw, self.shift_x, self.shift_z = (np.zeros(n) for _ in range(4))
-        self.wall_ax = self.wall_az = np.zeros(n)  # fixed walls; moving objects will fill these in
+        self.damping = scene.damping
+        self.wall_ax, self.wall_az = np.zeros(n), np.zeros(n)  # zero on fixed walls; moving groups' prescribed acceleration
         self.surface = np.zeros(n, dtype=np.int8)
         self.rho_sum = np.zeros(n)
         self.rho_reference = None
@@ -265,6 +273,11 @@ class IsphIntegrator:
         self.stats["free_surface_particles"] = int(self.surface.sum())
         self.u_old[:] = p.u
         self.w_old[:] = p.w
+        if self.motions:
+            # the projection imposes the walls' velocity at the end of the step (through the
+            # dummies in the divergence of u*) and their acceleration in the dummy pressure rows
+            set_velocities(p, self.motions, t + dt)
+            set_accelerations(self.wall_ax, self.wall_az, p.group, self.motions, t + dt)
         isph.predict_velocity(p.x, p.z, p.u, p.w, volume, p.kind, nl.start, nl.index, self.kernel, self.h, self.nu, self.g, dt, self.us, self.ws)
         isph.velocity_divergence(p.x, p.z, self.us, self.ws, volume, p.kind, nl.start, nl.index, self.kernel, self.h, self.div)
         if self.opts.renormalisation:
@@ -278,6 +291,8 @@ class IsphIntegrator:
         isph.advect(p.x, p.z, p.u, p.w, p.kind, dt)
         if self.motions:
             apply_motions(p, self.motions, t + dt)
+        if self.damping is not None:
+            self.damping.apply(p, dt)
         if self.opts.shifting:
             shifting_displacements(p.x, p.z, p.u, p.w, volume, p.kind, self.surface, self.normal_x, self.normal_z, nl.start, nl.index, self.kernel, self.h, self.dx, self.shift_coefficient, dt, self.max_shift, self.shift_x, self.shift_z)
             apply_shift(p.x, p.z, self.shift_x, self.shift_z)

@@ -1,20 +1,75 @@
-"""Prescribed rigid motion of boundary-particle groups (paddle, forced body).
+"""Prescribed rigid translation of boundary-particle groups (paddle, forced body).
 
-A motion gives the displacement and velocity of its group at time t; every particle of the group
-sits at its rest position plus the displacement and moves with the group's velocity.
+A motion gives the displacement, velocity and acceleration of its group at time t; every particle
+of the group sits at its rest position plus the displacement and moves with the group's velocity.
+The acceleration is what the dummy-pressure extrapolation (Adami et al. 2012; ISPH wall rows)
+needs: the fluid next to a wall accelerates with it, so the pressure the fluid's momentum equation
+implies at a dummy is p_f + rho (g - a_wall) . (r_w - r_f).
 """
 
+from __future__ import annotations
+
+import math
 from dataclasses import dataclass
-from typing import Callable
 
 import numba
+import numpy as np
+
+
+@dataclass(frozen=True)
+class RampedSine:
+    """x(t) = r(t) amplitude sin(omega t) along a unit direction, ramped up smoothly.
+
+    r(t) = t/ramp - sin(2 pi t / ramp) / (2 pi) for t < ramp, 1 after: r, r' and r'' are continuous
+    at both ends, so the position, velocity and acceleration of the paddle are too, for any ramp
+    length (no impulsive pressure at start or at the end of the ramp).
+    """
+
+    amplitude: float  # m (half the stroke)
+    omega: float  # rad/s
+    ramp: float  # s; 0: no ramp
+    direction: tuple[float, float] = (1.0, 0.0)
+
+    def _ramp(self, t: float) -> tuple[float, float, float]:
+        if self.ramp <= 0.0 or t >= self.ramp:
+            return 1.0, 0.0, 0.0
+        if t <= 0.0:
+            return 0.0, 0.0, 0.0
+        a = 2.0 * math.pi / self.ramp
+        return t / self.ramp - math.sin(a * t) / (2.0 * math.pi), (1.0 - math.cos(a * t)) / self.ramp, a * math.sin(a * t) / self.ramp
+
+    def _scalar(self, t: float) -> tuple[float, float, float]:
+        r, dr, ddr = self._ramp(t)
+        s, c = math.sin(self.omega * t), math.cos(self.omega * t)
+        w, amp = self.omega, self.amplitude
+        x = r * amp * s
+        v = amp * (dr * s + r * w * c)
+        a = amp * (ddr * s + 2.0 * dr * w * c - r * w * w * s)
+        return x, v, a
+
+    def _along(self, value: float) -> tuple[float, float]:
+        return value * self.direction[0], value * self.direction[1]
+
+    def displacement(self, t: float) -> tuple[float, float]:
+        return self._along(self._scalar(t)[0])
+
+    def velocity(self, t: float) -> tuple[float, float]:
+        return self._along(self._scalar(t)[1])
+
+    def acceleration(self, t: float) -> tuple[float, float]:
+        return self._along(self._scalar(t)[2])
+
+    @property
+    def max_excursion(self) -> float:
+        return abs(self.amplitude)
 
 
 @dataclass(frozen=True)
 class PrescribedMotion:
+    """Group ``group`` follows ``path`` (anything with displacement/velocity/acceleration(t))."""
+
     group: int
-    displacement: Callable[[float], tuple[float, float]]  # (dx, dz) in m at time t
-    velocity: Callable[[float], tuple[float, float]]  # (u, w) in m/s at time t
+    path: RampedSine
 
 
 @numba.njit(cache=True, parallel=True)
@@ -27,8 +82,32 @@ def place_group(x, z, u, w, x_rest, z_rest, group, which, dx, dz, ug, wg):
             w[i] = wg
 
 
+@numba.njit(cache=True, parallel=True)
+def set_group_value(a, b, group, which, va, vb):
+    for i in numba.prange(a.shape[0]):
+        if group[i] == which:
+            a[i] = va
+            b[i] = vb
+
+
 def apply_motions(particles, motions, t: float) -> None:
+    """Place every moving group at its position and velocity at time t."""
     for m in motions:
-        dx, dz = m.displacement(t)
-        ug, wg = m.velocity(t)
+        dx, dz = m.path.displacement(t)
+        ug, wg = m.path.velocity(t)
         place_group(particles.x, particles.z, particles.u, particles.w, particles.x_rest, particles.z_rest, particles.group, m.group, dx, dz, ug, wg)
+
+
+def set_velocities(particles, motions, t: float) -> None:
+    """Give every moving group its velocity at time t without moving it (ISPH's projection
+    imposes the wall velocity at the end of the step on the configuration at its start)."""
+    for m in motions:
+        ug, wg = m.path.velocity(t)
+        set_group_value(particles.u, particles.w, particles.group, m.group, ug, wg)
+
+
+def set_accelerations(wall_ax: np.ndarray, wall_az: np.ndarray, group: np.ndarray, motions, t: float) -> None:
+    """Fill the per-particle wall accelerations of every moving group at time t."""
+    for m in motions:
+        ax, az = m.path.acceleration(t)
+        set_group_value(wall_ax, wall_az, group, m.group, ax, az)

@@ -83,6 +83,11 @@ class RunWriter:
         ds.smoothing_length = sc.h
         ds.sound_speed = sc.sound_speed
         ds.status = "running"
+        # derived numbers of the scene (paddle stroke, wave frequency, ...), one scalar variable
+        # each so that they carry units and a long name like everything else
+        for name, (value, units, long_name) in sc.attributes.items():
+            v = self._var(name, "f8", (), long_name, units)
+            v.assignValue(float(value))
 
         ds.createDimension("time", None)
         self._var("time", "f8", ("time",), "simulated time since the start of the run", "s", axis="T")

@@ -52,11 +52,34 @@ def equation_of_state(rho, rho0, sound_speed, p):
         p[i] = b * (r2 * r2 * r2 * r - 1.0)
 
 
+@numba.njit(cache=True, inline="always")
+def reference_head(z, depth):
+    """q(z) of the reference pressure rho0 g q(z) taken out of the pair term (split form).
+
+    q = -z - depth/2 below z = -depth (the still-water hydrostatic head, offset), q = z^2/(2 depth)
+    between, 0 above the still-water level: C1, so its gradient, added exactly, has no jump.
+    """
+    if z >= 0.0:
+        return 0.0
+    if z > -depth:
+        return 0.5 * z * z / depth
+    return -z - 0.5 * depth
+
+
+@numba.njit(cache=True, inline="always")
+def reference_head_slope(z, depth):
+    if z >= 0.0:
+        return 0.0
+    if z > -depth:
+        return z / depth
+    return -1.0
+
+
 @numba.njit(cache=True, parallel=True, fastmath=FASTMATH)
 def rates(
     x, z, u, w, rho, p, mass, kind, start, index,
     kernel, h, sound_speed, rho0, gravity,
-    viscosity, alpha, nu, diffusion, delta, boundary_forces, boundary_continuity,
+    viscosity, alpha, nu, diffusion, delta, boundary_forces, boundary_continuity, split_depth,
     ax, az, drho, mu_max,
 ):
     """Accelerations (ax, az), density rates drho and max_j |mu_ij| (for the time step).
@@ -78,6 +101,8 @@ def rates(
         wi = w[i]
         rhoi = rho[i]
         pi = p[i]
+        if split_depth > 0.0:
+            pi -= rho0 * gravity * reference_head(zi, split_depth)
         fluid_i = kind[i] == FLUID
         forces_i = fluid_i or boundary_forces
         if not fluid_i and not boundary_forces and not boundary_continuity:
@@ -119,7 +144,8 @@ def rates(
                 sdr -= diffusion_coeff * drho_ij * f * mj / rhoj
             if not forces_i:
                 continue
-            pcoeff = -mj * (pi + p[j]) / (rhoi * rhoj) * f
+            pj = p[j] - rho0 * gravity * reference_head(z[j], split_depth) if split_depth > 0.0 else p[j]
+            pcoeff = -mj * (pi + pj) / (rhoi * rhoj) * f
             spx += pcoeff * dx
             spz += pcoeff * dz
             if viscosity == 1:
@@ -138,6 +164,8 @@ def rates(
         if fluid_i:
             ax[i] = sax
             az[i] = saz - gravity
+            if split_depth > 0.0:
+                az[i] -= gravity * rho0 / rhoi * reference_head_slope(zi, split_depth)
         elif boundary_forces:
             ax[i] = sax
             az[i] = saz

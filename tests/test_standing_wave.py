@@ -1,18 +1,24 @@
 """standing_wave, WCSPH: period of the first sloshing mode against linear theory.
 
 Measured with the default scene (L = 1 m, d = 0.5 m, kd = pi/2, d/dx = 25, a = 0.01 m, h = 1.3 dx,
-quartic, DBC walls): T = 0.903 s against the linear 1.182 s, -23.6%, with the amplitude decaying
-25% per period. The error does not depend on dx (-24.1% at d/dx = 50), on c0 (-24.1% at
-20 sqrt(gd)), on the wall model (-23.0% with Adami-extrapolated walls), nor on viscosity and
-density diffusion (both off, a = 0.05 m from a displaced surface: -3.3% against -4.9% with both
-on); it does depend on h/dx (-8.1% at h = 1.6 dx) and on a/dx (-7.4% at a = 0.05 m). Sub-particle motion of a square lattice under a positive
-(hydrostatic) pressure makes the particles an elastic crystal whose shear stiffness adds to
-gravity's restoring force: test_lattice_elasticity shows a vortex in still water reversing its
-rotation, and rotating on as a fluid once the background pressure is removed. Fickian shifting
-(A = 2) leaves the error unchanged (-23.6%); a pressure gradient without the background term,
-L_i (p_j - p_i), removes the stiffness in principle but was unstable here (still water blew up
-within 0.1 s, with and without shifting). Until a stable remedy lands, the 2% target is an
-expected failure.
+quartic, DBC walls), 3 s, signal = gauge(L/4) - gauge(3L/4):
+
+* symmetric pressure gradient, sum m_j (p_i + p_j)/(rho_i rho_j) grad W: T = 0.903 s against the
+  linear 1.182 s, -23.7%, amplitude decaying 25% per period. The error does not depend on dx
+  (-24.1% at d/dx = 50), on c0 (-24.1% at 20 sqrt(gd)), on the wall model (-23.0% with
+  Adami-extrapolated walls), nor on viscosity and density diffusion; it does depend on h/dx
+  (-8.1% at h = 1.6 dx) and on a/dx (-7.4% at a = 0.05 m). Sub-particle motion of a square lattice
+  under a positive (hydrostatic) pressure makes the particles an elastic crystal whose shear
+  stiffness adds to gravity's restoring force (test_lattice_elasticity). Fickian shifting leaves
+  it unchanged; the difference form L_i (p_j - p_i) was unstable.
+* hydrostatic split (the default of this scene and of wave_tank): the same symmetric form applied
+  to p - rho0 g q(z), q the still-water hydrostatic head faded to 0 over 2h below z = 0, with
+  rho0 g grad q added exactly. It removes most of the background pressure that stiffens the
+  lattice: T error -9.3%, decay 18% per period. Removing the reference all the way to the surface
+  (no fade) was unstable: the surface particles' truncated kernel sums turn p - rho0 g q into a
+  force of order g eta / h that deepens troughs.
+
+The 2% target of issue #2 stays an expected failure.
 """
 
 import math
@@ -29,13 +35,22 @@ def linear_period(length, depth, mode=1, g=9.81):
 
 
 @pytest.fixture(scope="module")
+def symmetric_sloshing(tmp_path_factory):
+    return _sloshing(tmp_path_factory, ["--set", "wcsph.pressure_gradient=symmetric"])
+
+
+@pytest.fixture(scope="module")
 def sloshing(tmp_path_factory):
+    return _sloshing(tmp_path_factory, [])
+
+
+def _sloshing(tmp_path_factory, extra):
     import xarray as xr
 
     from solver.cli import main
 
     out = tmp_path_factory.mktemp("slosh") / "slosh.nc"
-    assert main(["run", "standing_wave", "-o", str(out), "--no-progress", "--set", "time.end=3.0"]) == 0
+    assert main(["run", "standing_wave", "-o", str(out), "--no-progress", "--set", "time.end=3.0"] + extra) == 0
     ds = xr.load_dataset(out)
     # gauges at L/4 and 3L/4 move in antiphase in mode 1; the difference cancels even harmonics
     signal = ds.elevation.sel(gauge=0).values - ds.elevation.sel(gauge=1).values
@@ -59,14 +74,22 @@ def test_sloshing_starts_as_linear_theory_and_stays_mode_one(sloshing):
     assert fit.residual_rms < 0.2 * abs(fit.amplitude)
 
 
-def test_period_error_is_the_measured_lattice_stiffness(sloshing):
-    _, _, fit = sloshing
+def test_period_error_is_the_measured_lattice_stiffness(symmetric_sloshing):
+    _, _, fit = symmetric_sloshing
     error = fit.period / linear_period(1.0, 0.5) - 1.0
-    print(f"standing wave WCSPH: T = {fit.period:.4f} s, error {100 * error:+.1f}%, decay/period {100 * fit.decay_per_period:.1f}%")
+    print(f"standing wave WCSPH, symmetric: T = {fit.period:.4f} s, error {100 * error:+.1f}%, decay/period {100 * fit.decay_per_period:.1f}%")
     assert -0.27 < error < -0.20  # measured -23.7% (module docstring): a regression guard, not a target
 
 
-@pytest.mark.xfail(strict=True, reason="issue #2 asks for 2%; measured -23.7% (module docstring)")
+def test_hydrostatic_split_removes_most_of_the_stiffness(sloshing):
+    _, _, fit = sloshing
+    error = fit.period / linear_period(1.0, 0.5) - 1.0
+    print(f"standing wave WCSPH, split: T = {fit.period:.4f} s, error {100 * error:+.1f}%, decay/period {100 * fit.decay_per_period:.1f}%")
+    assert -0.12 < error < -0.07  # measured -9.3% (module docstring): a regression guard, not a target
+    assert fit.decay_per_period < 0.22  # measured 18%
+
+
+@pytest.mark.xfail(strict=True, reason="issue #2 asks for 2%; measured -9.3% with the hydrostatic split, -23.7% without (module docstring)")
 def test_period_within_two_percent_of_linear_theory(sloshing):
     _, _, fit = sloshing
     assert abs(fit.period / linear_period(1.0, 0.5) - 1.0) < 0.02

@@ -58,6 +58,8 @@ def common_schema(scene_name: str) -> dict:
             "delta": Field(0.1, "delta-SPH coefficient", float, ge=0.0, le=1.0),
             "boundary": Field("dbc", "dummy-particle pressure: dbc (continuity + equation of state, Crespo et al. 2007) or extrapolated from the fluid (Adami et al. 2012)", str, choices=("dbc", "extrapolated")),
             "shifting": Field(False, "Fickian particle shifting (see the shifting section)", bool),
+            "pressure_gradient": Field("symmetric", "pressure term: symmetric (p_i + p_j) form, or hydrostatic_split: the same form on p minus a still-water hydrostatic reference (faded out over split_depth below z = 0), whose gradient is added exactly", str, choices=("symmetric", "hydrostatic_split")),
+            "split_depth": Field(2.0, "depth below the still-water level over which the hydrostatic_split reference fades to zero, in units of h", float, gt=0.0, le=100.0),
             "neighbour_skin": Field(0.2, "Verlet skin of the neighbour list, in units of h", float, ge=0.0, le=1.0),
         },
         "isph": {
@@ -123,6 +125,8 @@ class Scene:
     probes: ProbeLayout
     diagnostics: dict[str, Diagnostic] = field(default_factory=dict)
     motions: list = field(default_factory=list)  # PrescribedMotion of moving boundary groups
+    damping: object | None = None  # a damping.DampingLayer, or None: no layer
+    attributes: dict = field(default_factory=dict)  # derived scene numbers written to the output (name -> (value, units, long_name))
 
 
 def sound_speed(cfg: Section, depth_scale: float) -> float:
@@ -132,9 +136,23 @@ def sound_speed(cfg: Section, depth_scale: float) -> float:
     return cfg.wcsph.sound_speed_factor * math.sqrt(max(cfg.fluid.gravity, 1e-12) * depth_scale)
 
 
-def probe_layout(cfg: Section, bounds_fluid: tuple[float, float, float, float]) -> ProbeLayout:
-    """Validated probe positions: every probe must lie inside the region the fluid can occupy."""
+@dataclass(frozen=True)
+class ProbePoint:
+    """A probe a scene places itself (for example under a wave-tank station)."""
+
+    name: str
+    x: float
+    z: float = 0.0
+
+
+def probe_layout(cfg: Section, bounds_fluid: tuple[float, float, float, float], extra: dict | None = None) -> ProbeLayout:
+    """Validated probe positions: every probe must lie inside the region the fluid can occupy.
+
+    ``extra``: probes the scene generates, {"gauges" | "pressure" | "velocity": [ProbePoint]},
+    listed after the scene file's own ones.
+    """
     x0, x1, z0, z1 = bounds_fluid
+    extra = extra or {}
 
     def check(kind, records, need_z):
         names = [r.name for r in records]
@@ -145,12 +163,12 @@ def probe_layout(cfg: Section, bounds_fluid: tuple[float, float, float, float]) 
                 raise ConfigError(f"probes.{kind}[{k}].z", f"must lie inside the tank, {z0:g} <= z <= {z1:g} m, got {r.z:g}")
         if len(set(names)) != len(names):
             dup = next(n for n in names if names.count(n) > 1)
-            raise ConfigError(f"probes.{kind}", f"probe names must be unique, {dup!r} appears twice")
+            raise ConfigError(f"probes.{kind}", f"probe names must be unique, {dup!r} appears twice (names of generated probes included)")
         return tuple(names)
 
-    gauges = cfg.probes.gauges
-    pressure = cfg.probes.pressure
-    velocity = cfg.probes.velocity
+    gauges = list(cfg.probes.gauges) + list(extra.get("gauges", ()))
+    pressure = list(cfg.probes.pressure) + list(extra.get("pressure", ()))
+    velocity = list(cfg.probes.velocity) + list(extra.get("velocity", ()))
     return ProbeLayout(
         gauge_names=check("gauges", gauges, False),
         gauge_x=np.array([g.x for g in gauges], dtype=np.float64),

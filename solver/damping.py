@@ -1,0 +1,38 @@
+"""Artificial damping layer: relax fluid velocities towards zero at the far end of a wave tank.
+
+Over a step dt, fluid particles at x > x_start have their velocity multiplied by
+exp(-rate(x) dt), rate(x) = max_rate xi^2, xi = min((x - x_start) / length, 1). The quadratic
+ramp from zero keeps the change of impedance gradual, so the layer absorbs rather than reflects;
+the exponential form keeps the factor in (0, 1] for any rate and time step (the linear form
+1 - rate dt used by DualSPHysics turns negative if rate dt > 1).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numba
+
+from .particles import FLUID
+
+
+@numba.njit(cache=True, parallel=True)
+def damp_velocities(x, u, w, kind, x_start, length, max_rate, dt):
+    for i in numba.prange(x.shape[0]):
+        if kind[i] != FLUID or x[i] <= x_start:
+            continue
+        xi = min((x[i] - x_start) / length, 1.0)
+        factor = math.exp(-max_rate * xi * xi * dt)
+        u[i] *= factor
+        w[i] *= factor
+
+
+@dataclass(frozen=True)
+class DampingLayer:
+    x_start: float  # m, where the ramp begins
+    length: float  # m, over which the rate ramps up to max_rate
+    max_rate: float  # 1/s
+
+    def apply(self, particles, dt: float) -> None:
+        damp_velocities(particles.x, particles.u, particles.w, particles.kind, self.x_start, self.length, self.max_rate, dt)
