@@ -29,6 +29,18 @@ CASES = [
     ("scene: still_water\nwcsph: {density_diffusion: true}\n", [], ["wcsph.density_diffusion", "must be text"]),
     ("scene: still_water\nresolution: {dx: 1.0e-6}\n", [], ["resolution.dx", "particles, more than 5,000,000", "use dx >="]),
     (None, [], ["does not exist"]),
+    # wave tank: physically or geometrically impossible waves and tanks
+    ("scene: wave_tank\nwave: {kd: 1.0, steepness: 0.15}\n", [], ["wave.steepness", "breaking limit 0.142 tanh(kd)", "use H <="]),
+    ("scene: wave_tank\nwave: {kd: 1.0, steepness: null, height: 0.5}\n", [], ["wave.height", "breaking limit"]),
+    ("scene: wave_tank\nwave: {period: 1.5}\n", [], ["wave.kd", "exactly one of wave.kd and wave.period"]),
+    ("scene: wave_tank\nwave: {steepness: null}\n", [], ["wave.steepness", "exactly one of wave.steepness and wave.height"]),
+    ("scene: wave_tank\ntank: {length: 4.0}\ndamping: {length: 5.0}\nstations: {gauges_wavelengths: [0.5], profile_wavelengths: null}\n", [], ["damping.length", "longer than the tank"]),
+    ("scene: wave_tank\ndamping: {length: 1.0}\n", [], ["damping.length", "at least one wavelength"]),
+    ("scene: wave_tank\nprobes:\n  gauges: [{name: near, x: 0.05}]\n", [], ["wave.steepness", "paddle stroke S =", "passes the first probe"]),
+    ("scene: wave_tank\ntank: {length: 8.0}\nstations: {gauges_wavelengths: [0.5, 2.0]}\n", [], ["stations.gauges_wavelengths[1]", "lies in the damping layer"]),
+    ("scene: wave_tank\nstations: {gauges_wavelengths: [0.5, -1.0]}\n", [], ["stations.gauges_wavelengths[1]", "must be > 0"]),
+    ("scene: wave_tank\ntank: {height: 0.52}\n", [], ["tank.height", "depth + H + 2 dx"]),
+    ("scene: wave_tank\nfluid: {gravity: 0}\n", [], ["fluid.gravity", "must be > 0 for a wave tank"]),
 ]
 
 

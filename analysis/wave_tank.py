@@ -1,0 +1,189 @@
+"""Per-run comparison of a wave-tank run with linear (and second-order) piston wavemaker theory.
+
+Reads one solver output file (netCDF) and returns a table with one row per compared quantity:
+
+* ``elevation`` harmonic 1 at each gauge: amplitude and phase against the linear piston solution
+  for the stroke the paddle actually ran (far field plus ``N_EVANESCENT`` local modes, so gauges
+  near the paddle compare with the right near field);
+* ``elevation`` harmonic 2 at each gauge: against the bound Stokes plus Madsen's free second
+  harmonic of an uncorrected piston (quantitative only for kd <~ 0.5, see ``analysis.wavemaker``);
+* ``u``, ``w`` and ``dynamic_pressure`` harmonic 1 at each velocity/pressure probe (the profile
+  under a gauge). The dynamic pressure is p + rho g z at the probe's fixed position;
+* ``height_decay_per_wavelength``: 1 - H(x + L)/H(x) from a least-squares fit of ln H against x
+  over the gauges at x >= L/2 (theory: 0, linear theory has no dissipation).
+
+Each probe is fitted over its own steady window (``analysis.harmonics.steady_window``): from the
+wave front's arrival at the group velocity, after the paddle's ramp, to the return of a reflection
+from the end wall (the damping layer absorbs most of it; taking the wall keeps the window safe).
+A probe without two whole periods in its window gets a row with NaN and the reason in ``note``.
+
+Phases follow the paddle clock of ``analysis.wavemaker`` (X = (S/2) sin(omega t), t = 0 at the
+start of the ramp); phase errors are wrapped to (-180, 180] degrees.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import xarray as xr
+
+from analysis import wavemaker as wm
+from analysis.harmonics import fit_harmonics, steady_window
+
+N_EVANESCENT = 40
+N_HARMONICS = 3  # fitted, so that the third harmonic does not leak into the first two
+
+COLUMNS = [
+    "quantity", "probe", "x", "z", "harmonic", "amplitude", "amplitude_theory", "amplitude_error",
+    "phase_deg", "phase_theory_deg", "phase_error_deg", "amplitude_stderr", "window_start", "window_end",
+    "residual_rms", "note",
+]
+
+
+def _wrap_deg(angle: float) -> float:
+    return float(-((-angle + 180.0) % 360.0 - 180.0))
+
+
+class WaveRun:
+    """The numbers of one wave-tank run that the comparison needs."""
+
+    def __init__(self, ds: xr.Dataset):
+        if ds.attrs.get("scene") != "wave_tank":
+            raise ValueError(f"not a wave_tank run (scene = {ds.attrs.get('scene')!r})")
+        self.ds = ds
+        self.omega = float(ds["wave_omega"])
+        self.depth = float(ds["tank_depth"])
+        self.stroke = float(ds["paddle_stroke"])
+        self.ramp = float(ds["paddle_ramp_duration"])
+        self.tank_length = float(ds["tank_length"])
+        self.g = float(ds["gravity"])
+        self.rho = float(ds["density"])
+        self.k = float(ds["wave_number"])
+        self.height = float(ds["wave_height_target"])
+        self.time = ds["time"].values
+        self.t_end = float(self.time[-1])
+
+    def window(self, x: float):
+        return steady_window(x, self.omega, self.depth, self.ramp, reflection_distance=self.tank_length - x, t_end=self.t_end, g=self.g)
+
+    def fit(self, x: float, values: np.ndarray):
+        """(HarmonicFit, None) or (None, reason)."""
+        try:
+            win = self.window(x)
+        except ValueError as exc:
+            return None, str(exc)
+        ok = np.isfinite(values)
+        sel = ok & (self.time >= win.start - 1e-9) & (self.time <= win.end + 1e-9)
+        if sel.sum() < 4 * N_HARMONICS + 2:
+            return None, f"only {int(sel.sum())} finite samples in the window {win.start:.3g}-{win.end:.3g} s"
+        return fit_harmonics(self.time[sel], values[sel], self.omega, N_HARMONICS), None
+
+
+def _row(quantity, probe, x, z, harmonic, fit, theory: complex, note=""):
+    if fit is None:
+        return dict(quantity=quantity, probe=probe, x=x, z=z, harmonic=harmonic, amplitude=np.nan,
+                    amplitude_theory=abs(theory), amplitude_error=np.nan, phase_deg=np.nan,
+                    phase_theory_deg=math.degrees(np.angle(theory)), phase_error_deg=np.nan,
+                    amplitude_stderr=np.nan, window_start=np.nan, window_end=np.nan, residual_rms=np.nan, note=note)
+    n = harmonic - 1
+    amp, phase = float(fit.amplitude[n]), float(fit.phase[n])
+    th_amp, th_phase = abs(theory), float(np.angle(theory))
+    return dict(
+        quantity=quantity, probe=probe, x=x, z=z, harmonic=harmonic, amplitude=amp, amplitude_theory=th_amp,
+        amplitude_error=amp / th_amp - 1.0 if th_amp > 0 else np.nan,
+        phase_deg=math.degrees(phase), phase_theory_deg=math.degrees(th_phase),
+        phase_error_deg=_wrap_deg(math.degrees(phase - th_phase)),
+        amplitude_stderr=float(fit.amplitude_stderr[n]), window_start=fit.window[0], window_end=fit.window[1],
+        residual_rms=fit.residual_rms, note=note,
+    )
+
+
+def elevation_rows(run: WaveRun) -> list[dict]:
+    ds, rows = run.ds, []
+    for g in range(ds.sizes.get("gauge", 0)):
+        name, x = str(ds["gauge_name"].values[g]), float(ds["gauge_x"].values[g])
+        fit, reason = run.fit(x, ds["elevation"].values[:, g])
+        first = complex(wm.elevation_amplitude(x, run.omega, run.depth, stroke=run.stroke, n_evanescent=N_EVANESCENT, g=run.g))
+        second = complex(wm.second_harmonic_amplitude(x, run.height, run.omega, run.depth, g=run.g))
+        rows.append(_row("elevation", name, x, 0.0, 1, fit, first, reason or ""))
+        rows.append(_row("elevation", name, x, 0.0, 2, fit, second, reason or "bound Stokes + Madsen free harmonic"))
+    return rows
+
+
+def profile_rows(run: WaveRun) -> list[dict]:
+    ds, rows = run.ds, []
+    for v in range(ds.sizes.get("velocity_probe", 0)):
+        name = str(ds["velocity_probe_name"].values[v])
+        x, z = float(ds["velocity_probe_x"].values[v]), float(ds["velocity_probe_z"].values[v])
+        theory_u, theory_w = wm.velocity_amplitude(x, z, run.omega, run.depth, stroke=run.stroke, n_evanescent=N_EVANESCENT, g=run.g)
+        for comp, theory in (("u", theory_u), ("w", theory_w)):
+            fit, reason = run.fit(x, ds[comp].values[:, v])
+            rows.append(_row(comp, name, x, z, 1, fit, complex(theory), reason or ""))
+    for q in range(ds.sizes.get("pressure_probe", 0)):
+        name = str(ds["pressure_probe_name"].values[q])
+        x, z = float(ds["pressure_probe_x"].values[q]), float(ds["pressure_probe_z"].values[q])
+        theory = wm.dynamic_pressure_amplitude(x, z, run.omega, run.depth, stroke=run.stroke, n_evanescent=N_EVANESCENT, g=run.g, rho=run.rho)
+        fit, reason = run.fit(x, ds["pressure"].values[:, q] + run.rho * run.g * z)
+        rows.append(_row("dynamic_pressure", name, x, z, 1, fit, complex(theory), reason or ""))
+    return rows
+
+
+def decay_rows(run: WaveRun, elevation: list[dict]) -> list[dict]:
+    """Height decay per wavelength from the first-harmonic gauge amplitudes at x >= L/2 (beyond
+    the evanescent near field, which has decayed by exp(-k1 L/2) < 1e-3 there)."""
+    wavelength = 2.0 * math.pi / run.k
+    pts = [(r["x"], r["amplitude"]) for r in elevation if r["harmonic"] == 1 and r["x"] >= 0.5 * wavelength - 1e-9 and np.isfinite(r["amplitude"]) and r["amplitude"] > 0]
+    if len(pts) < 2:
+        note = f"needs first-harmonic amplitudes at >= 2 gauges beyond L/2, has {len(pts)}"
+        decay, span = np.nan, (np.nan, np.nan)
+    else:
+        xs, amps = np.array(pts).T
+        slope = np.polyfit(xs, np.log(amps), 1)[0]
+        decay = 1.0 - math.exp(slope * wavelength)
+        span, note = (float(xs.min()), float(xs.max())), f"fit of ln H over {len(pts)} gauges, x = {xs.min():.3g} to {xs.max():.3g} m"
+    return [dict(quantity="height_decay_per_wavelength", probe="gauges", x=span[0], z=0.0, harmonic=1, amplitude=decay,
+                 amplitude_theory=0.0, amplitude_error=np.nan, phase_deg=np.nan, phase_theory_deg=np.nan, phase_error_deg=np.nan,
+                 amplitude_stderr=np.nan, window_start=np.nan, window_end=np.nan, residual_rms=np.nan, note=note)]
+
+
+def compare(path: str | Path) -> pd.DataFrame:
+    """The comparison table of one run (columns ``COLUMNS`` plus run metadata)."""
+    with xr.open_dataset(path) as ds:
+        ds.load()
+    run = WaveRun(ds)
+    elevation = elevation_rows(run)
+    table = pd.DataFrame(elevation + profile_rows(run) + decay_rows(run, elevation), columns=COLUMNS)
+    config = json.loads(ds.attrs["scene_json"])
+    table.insert(0, "run", Path(path).stem)
+    table.insert(1, "solver", ds.attrs["solver"])
+    table.insert(2, "kd", run.k * run.depth)
+    table.insert(3, "steepness", run.height * run.k / (2.0 * math.pi))
+    table.insert(4, "d_over_dx", run.depth / float(ds.attrs["dx"]))
+    table["status"] = ds.attrs.get("status", "unknown")
+    table["wall_time_loop_s"] = float(ds.attrs.get("wall_time_loop_s", np.nan))
+    table["n_particles"] = int(ds.attrs.get("n_particles", 0))
+    table["wcsph_pressure_gradient"] = config.get("wcsph", {}).get("pressure_gradient", "")
+    return table
+
+
+def main(argv=None) -> int:
+    import argparse
+
+    parser = argparse.ArgumentParser(prog="python -m analysis.wave_tank", description="Compare wave-tank runs with piston wavemaker theory; one CSV row per quantity and probe.")
+    parser.add_argument("runs", nargs="+", type=Path, help="wave_tank netCDF outputs")
+    parser.add_argument("-o", "--output", type=Path, required=True, help="CSV table to write")
+    args = parser.parse_args(argv)
+    table = pd.concat([compare(p) for p in args.runs], ignore_index=True)
+    args.output.parent.mkdir(parents=True, exist_ok=True)
+    tmp = args.output.with_name(f".{args.output.name}.tmp")
+    table.to_csv(tmp, index=False, float_format="%.6g")
+    tmp.replace(args.output)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

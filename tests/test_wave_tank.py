@@ -1,0 +1,210 @@
+"""Wave tank: paddle motion, damping layer, scene layout, and waves against linear wavemaker theory."""
+
+import math
+
+import numpy as np
+import pytest
+
+from analysis import wavemaker as wm
+from solver.damping import DampingLayer, damp_velocities
+from solver.motion import PrescribedMotion, RampedSine, apply_motions, set_accelerations, set_velocities
+from solver.particles import BOUNDARY, FIXED_WALL_GROUP, FLUID
+from solver.scenes import build_scene, load_config
+from solver.scenes.wave_tank import PADDLE_GROUP
+
+
+# --- paddle motion -----------------------------------------------------------------------------
+
+
+def test_ramped_sine_velocity_and_acceleration_are_the_derivatives():
+    """Central differences of position and velocity match the analytic velocity and acceleration
+    through the ramp, across its end and after it. Central differences at step 1e-5 s are exact to
+    ~1e-10 where the path is smooth; straddling the ramp's end, where the third derivative jumps,
+    they are off by ~eps x jump ~ 2e-7 m/s^2, hence 1e-6. A ramp with a jump in r'' (a
+    half-cosine ramp of 2.7 s, not a whole number of half periods) would be off by ~0.1 there."""
+    path = RampedSine(amplitude=0.04, omega=4.0, ramp=2.7)
+    eps = 1e-5
+    for t in np.concatenate((np.linspace(0.05, 6.0, 37), [2.7 - 2e-5, 2.7, 2.7 + 2e-5])):
+        x_p, x_m = path.displacement(t + eps)[0], path.displacement(t - eps)[0]
+        v_p, v_m = path.velocity(t + eps)[0], path.velocity(t - eps)[0]
+        assert path.velocity(t)[0] == pytest.approx((x_p - x_m) / (2 * eps), abs=1e-9)
+        assert path.acceleration(t)[0] == pytest.approx((v_p - v_m) / (2 * eps), abs=1e-6)
+
+
+def test_ramped_sine_starts_at_rest_and_reaches_the_full_stroke():
+    path = RampedSine(amplitude=0.04, omega=4.0, ramp=3.0)
+    assert path.displacement(0.0) == (0.0, 0.0)
+    assert path.velocity(0.0) == (0.0, 0.0)
+    assert path.acceleration(0.0) == (0.0, 0.0)
+    t = np.linspace(3.0, 3.0 + 2 * math.pi / 4.0, 2001)
+    x = np.array([path.displacement(s)[0] for s in t])
+    assert x.max() == pytest.approx(0.04, rel=1e-6)
+    # after the ramp the paddle follows the clock of analysis.wavemaker exactly
+    np.testing.assert_allclose(x, wm.paddle_position(t, 4.0, 0.08), atol=1e-15)
+
+
+def test_motion_moves_only_its_group():
+    cfg = load_config("wave_tank", ["resolution.dx=0.05"])
+    scene = build_scene(cfg)
+    p = scene.particles
+    before = (p.x.copy(), p.z.copy())
+    apply_motions(p, scene.motions, 4.0)
+    moved = p.group == PADDLE_GROUP
+    shift = scene.motions[0].path.displacement(4.0)[0]
+    np.testing.assert_allclose(p.x[moved], p.x_rest[moved] + shift)
+    np.testing.assert_array_equal(p.x[~moved], before[0][~moved])
+    np.testing.assert_array_equal(p.z, before[1])
+    ax, az = np.zeros(p.n), np.zeros(p.n)
+    set_accelerations(ax, az, p.group, scene.motions, 4.0)
+    assert np.all(ax[moved] == scene.motions[0].path.acceleration(4.0)[0]) and np.all(ax[~moved] == 0.0)
+    set_velocities(p, scene.motions, 5.0)
+    assert np.all(p.u[moved] == scene.motions[0].path.velocity(5.0)[0])
+
+
+# --- damping layer -----------------------------------------------------------------------------
+
+
+def test_damping_factor_ramps_quadratically_from_zero():
+    x = np.array([0.5, 1.0, 1.5, 2.0, 3.0])
+    u, w = np.ones(5), -np.ones(5)
+    kind = np.array([FLUID, FLUID, FLUID, FLUID, BOUNDARY], dtype=np.int8)
+    damp_velocities(x, u, w, kind, 1.0, 1.0, 2.0, 0.1)
+    expected = np.exp(-2.0 * np.array([0.0, 0.0, 0.25, 1.0]) * 0.1)
+    np.testing.assert_allclose(u[:4], expected, rtol=1e-14)
+    np.testing.assert_allclose(w[:4], -expected, rtol=1e-14)
+    assert u[4] == 1.0  # boundary particles keep the velocity their motion gives them
+
+
+def test_damping_factor_stays_in_zero_one_for_any_step():
+    x, u, w = np.array([5.0]), np.array([1.0]), np.array([1.0])
+    damp_velocities(x, u, w, np.zeros(1, dtype=np.int8), 0.0, 1.0, 1e3, 10.0)
+    assert 0.0 <= u[0] <= 1.0
+
+
+# --- scene layout ------------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def default_tank():
+    return build_scene(load_config("wave_tank"))
+
+
+def test_stroke_from_the_biesel_transfer_function(default_tank):
+    """The paddle amplitude is S/2 with S = H / (H/S)(kd) of analysis.wavemaker, for the target
+    kd = 1 and H/L = 0.02 of the default scene."""
+    motion = default_tank.motions[0].path
+    omega = math.sqrt(9.81 * 2.0 * math.tanh(1.0))
+    height = 0.02 * math.pi
+    assert motion.omega == pytest.approx(omega, rel=1e-14)
+    assert 2 * motion.amplitude == pytest.approx(float(wm.stroke_for_wave(height, omega, 0.5)), rel=1e-12)
+    assert default_tank.attributes["paddle_stroke"][0] == pytest.approx(2 * motion.amplitude)
+
+
+def test_period_and_height_give_the_same_tank_as_kd_and_steepness():
+    omega = math.sqrt(9.81 * 2.0 * math.tanh(1.0))
+    a = build_scene(load_config("wave_tank", ["resolution.dx=0.05"]))
+    b = build_scene(load_config("wave_tank", ["resolution.dx=0.05", "wave.kd=null", f"wave.period={2 * math.pi / omega!r}", "wave.steepness=null", f"wave.height={0.02 * math.pi!r}"]))
+    for key in ("wave_omega", "wave_number", "paddle_stroke", "tank_length"):
+        assert a.attributes[key][0] == pytest.approx(b.attributes[key][0], rel=1e-10), key
+
+
+def test_paddle_walls_and_layer_layout(default_tank):
+    sc, p = default_tank, default_tank.particles
+    dx = sc.dx
+    paddle = p.group == PADDLE_GROUP
+    assert np.allclose(np.unique(np.round(p.x[paddle] / dx, 6)), [-2.5, -1.5, -0.5])  # three layers behind the face x = 0
+    fluid = p.kind == FLUID
+    assert p.x[fluid].min() == pytest.approx(0.5 * dx) and p.z[fluid].max() == pytest.approx(-0.5 * dx)
+    walls = p.group == FIXED_WALL_GROUP
+    # the bottom reaches behind the paddle's farthest backward position
+    assert p.x[walls].min() < -sc.motions[0].path.amplitude - 3 * dx
+    wavelength = 2 * math.pi / sc.attributes["wave_number"][0]
+    assert sc.damping.length == pytest.approx(wavelength)
+    assert sc.damping.x_start + sc.damping.length == pytest.approx(sc.attributes["tank_length"][0])
+    assert sc.damping.max_rate == pytest.approx(3.0 * sc.motions[0].path.omega)
+    # generated stations: gauges at 0.5, 1, 1.5, 2 wavelengths; a probe column at one wavelength
+    np.testing.assert_allclose(sc.probes.gauge_x, np.array([0.5, 1.0, 1.5, 2.0]) * wavelength)
+    assert sc.probes.gauge_names[1] == "eta_1.00L"
+    assert len(sc.probes.velocity_names) == 8 and np.allclose(sc.probes.velocity_x, wavelength)
+    top = sc.probes.velocity_z.max()
+    assert top <= -(0.5 * sc.attributes["wave_height_target"][0] + 2 * sc.h) + 1e-12  # support below the trough
+
+
+def test_a_scene_without_a_paddle_builds_none():
+    """Scenes name what they need: the closed tanks have no motion and no damping layer."""
+    for name in ("still_water", "standing_wave", "dam_break"):
+        sc = build_scene(load_config(name))
+        assert sc.motions == [] and sc.damping is None, name
+
+
+# --- waves against linear theory (coarse tank) -----------------------------------------------
+
+COARSE = [
+    "resolution.dx=0.05",  # d/dx = 10, H/dx = 1.3: the coarsest tank that resolves the wave
+    "stations.gauges_wavelengths=[0.5]",
+    "stations.profile_wavelengths=0.5",
+    "stations.profile_points=3",
+    "time.end=9.5",  # the steady window at x = L/2 runs from 5.9 s; 2 whole periods end at 9.2 s
+]
+
+
+def coarse_comparison(tmp_path_factory, solver):
+    from analysis.wave_tank import compare
+    from solver.cli import main
+
+    out = tmp_path_factory.mktemp(f"tank_{solver}") / "run.nc"
+    argv = ["run", "wave_tank", "-o", str(out), "--no-progress", "--set", f"solver={solver}"]
+    for item in COARSE:
+        argv += ["--set", item]
+    assert main(argv) == 0
+    return compare(out)
+
+
+@pytest.fixture(scope="module")
+def isph_tank(tmp_path_factory):
+    return coarse_comparison(tmp_path_factory, "isph")
+
+
+@pytest.fixture(scope="module")
+def wcsph_tank(tmp_path_factory):
+    return coarse_comparison(tmp_path_factory, "wcsph")
+
+
+def first_harmonic_elevation(table):
+    row = table[(table.quantity == "elevation") & (table.harmonic == 1)].iloc[0]
+    assert row.status == "ok" and np.isfinite(row.amplitude), row.note
+    return row
+
+
+def test_isph_first_harmonic_height_within_10_percent(isph_tank):
+    """Issue #4: first-harmonic height at the first gauge within 10% of linear theory on a coarse
+    tank (d/dx = 10). Measured: +4.7% at x = L/2, phase +2.4 degrees; at d/dx = 10 the wave spans
+    1.3 particle spacings, so 10% is the resolution's, not the solver's, limit."""
+    row = first_harmonic_elevation(isph_tank)
+    assert abs(row.amplitude_error) < 0.10, row.amplitude_error
+    assert abs(row.phase_error_deg) < 15.0, row.phase_error_deg
+
+
+def test_isph_velocity_under_the_gauge_follows_theory(isph_tank):
+    """Horizontal velocity amplitude at three depths under the gauge within 10% (measured +1.8%
+    to +1.9%) and in phase within 10 degrees (measured -0.5 to -0.8)."""
+    rows = isph_tank[isph_tank.quantity == "u"]
+    assert len(rows) == 3
+    assert (rows.amplitude_error.abs() < 0.10).all(), rows.amplitude_error.tolist()
+    assert (rows.phase_error_deg.abs() < 10.0).all(), rows.phase_error_deg.tolist()
+
+
+@pytest.mark.xfail(strict=True, reason="WCSPH waves lose height: -26% at x = L/2 on this coarse tank even with the hydrostatic split; see README")
+def test_wcsph_first_harmonic_height_within_10_percent(wcsph_tank):
+    row = first_harmonic_elevation(wcsph_tank)
+    assert abs(row.amplitude_error) < 0.10, row.amplitude_error
+
+
+def test_wcsph_makes_a_wave_in_phase_with_the_paddle(wcsph_tank):
+    """What WCSPH does get right on the coarse tank: a wave of the paddle's frequency at the
+    gauge, its first harmonic within 40% of linear theory (measured -26%) and within 30 degrees
+    of its phase (measured +15); the bound is there to catch a broken paddle or gauge, not to
+    validate WCSPH's accuracy (see the strict xfail above)."""
+    row = first_harmonic_elevation(wcsph_tank)
+    assert abs(row.amplitude_error) < 0.40, row.amplitude_error
+    assert abs(row.phase_error_deg) < 30.0, row.phase_error_deg
