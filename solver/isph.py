@@ -181,8 +181,25 @@ def divergence_operator(x, z, volume, kind, start, index, kernel, h):
     zeros = np.zeros(x.shape[0])
     # the same stencil with L = I, signs flipped: sum_j V_j (a_j - a_i) F r_ij, r_ij = r_i - r_j
     gx, gz = gradient_operator(x, z, volume, kind, start, index, kernel, h, ones, zeros, ones)
-    fluid_columns = sparse.diags((kind == FLUID).astype(np.float64))
-    return gx @ fluid_columns, gz @ fluid_columns
+    fluid_columns = (kind == FLUID).astype(np.float64)
+    return scale_columns(gx, fluid_columns), scale_columns(gz, fluid_columns)
+
+
+def scale_rows(matrix, factors):
+    """diag(factors) @ matrix for a CSR matrix, rows with a zero factor dropped from the storage
+    (scipy's general sparse product costs a matrix-matrix multiplication here)."""
+    out = matrix.copy()
+    out.data *= np.repeat(factors, np.diff(out.indptr))
+    out.eliminate_zeros()
+    return out
+
+
+def scale_columns(matrix, factors):
+    """matrix @ diag(factors) for a CSR matrix."""
+    out = matrix.copy()
+    out.data *= factors[out.indices]
+    out.eliminate_zeros()
+    return out
 
 
 @numba.njit(cache=True, parallel=True)
@@ -398,13 +415,15 @@ def assemble_ppe(x, z, volume, kind, surface, surface_pressure, start, index, ke
     interior = fluid & ~on_surface
     weight = composed_row_weight(x, z, kind, surface, start, index, h) * interior
     dx_op, dz_op = divergence_operator(x, z, volume, kind, start, index, kernel, h)
-    composed = sparse.diags(weight) @ (dx_op @ gx + dz_op @ gz)
+    # only the rows near walls carry D G: weight the divergence's rows first, so the products
+    # cost those rows alone
+    composed = scale_rows(dx_op, weight) @ gx + scale_rows(dz_op, weight) @ gz
     bx, bz = np.empty(x.shape[0]), np.empty(x.shape[0])
     laplacian_first_moment(x, z, volume, kind, start, index, kernel, h, bx, bz)
     corrected = laplacian_operator(x, z, volume, kind, start, index, kernel, h)
     if first_derivative_correction:
-        corrected = corrected - sparse.diags(bx) @ gx - sparse.diags(bz) @ gz
-    narrow = sparse.diags((1.0 - weight) * interior) @ corrected
+        corrected = corrected - scale_rows(gx, bx) - scale_rows(gz, bz)
+    narrow = scale_rows(corrected.tocsr(), (1.0 - weight) * interior)
     walls, wall_rhs = wall_rows(x, z, kind, start, index, kernel, h, rho0, gravity, wall_ax, wall_az)
     unknown_rows = (composed + narrow + walls).tocsr()
     known = np.where(on_surface, surface_pressure, 0.0)
@@ -413,7 +432,7 @@ def assemble_ppe(x, z, volume, kind, surface, surface_pressure, start, index, ke
         source = np.where(np.isfinite(density_source), density_source, source)
     rhs = np.where(interior, source, 0.0) + np.where(fluid, 0.0, wall_rhs) - unknown_rows @ known
     rhs[on_surface] = known[on_surface]
-    matrix = unknown_rows @ sparse.diags((~on_surface).astype(np.float64)) + sparse.diags(on_surface.astype(np.float64))
+    matrix = scale_columns(unknown_rows, (~on_surface).astype(np.float64)) + sparse.diags(on_surface.astype(np.float64))
     return matrix.tocsr(), rhs
 
 

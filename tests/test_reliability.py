@@ -73,7 +73,7 @@ documents = st.recursive(
 
 
 @settings(max_examples=200, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.function_scoped_fixture])
-@given(doc=documents, scene=st.sampled_from(["still_water", "standing_wave", "dam_break", None]))
+@given(doc=documents, scene=st.sampled_from(["still_water", "standing_wave", "dam_break", "wave_tank", None]))
 def test_any_document_loads_or_fails_with_one_line(tmp_path, doc, scene):
     if scene is not None and isinstance(doc, dict):
         doc = {**doc, "scene": scene}
@@ -85,7 +85,7 @@ def test_any_document_loads_or_fails_with_one_line(tmp_path, doc, scene):
         message = str(exc)
         assert message and "\n" not in message
     else:
-        assert cfg.scene in ("still_water", "standing_wave", "dam_break")
+        assert cfg.scene in ("still_water", "standing_wave", "dam_break", "wave_tank")
 
 
 @settings(max_examples=150, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.function_scoped_fixture])
@@ -100,9 +100,14 @@ def test_any_override_builds_or_fails_with_one_line(key, value):
         assert "\n" not in str(exc)
 
 
-def test_killed_and_resumed_run_equals_uninterrupted(tmp_path):
+@pytest.mark.parametrize("scene, extra", [
+    ("still_water", []),
+    # a moving paddle and a damping layer: their state is the time alone, nothing to checkpoint
+    ("wave_tank", ["--set", "resolution.dx=0.05", "--set", "stations.gauges_wavelengths=[0.5]"]),
+])
+def test_killed_and_resumed_run_equals_uninterrupted(tmp_path, scene, extra):
     """SIGKILL after a checkpoint, then --resume: identical data, bit for bit, with one thread."""
-    common = ["still_water", "--threads", "1", "--no-progress", "--set", "time.end=0.8", "--set", "output.snapshot_interval=0.2"]
+    common = [scene, "--threads", "1", "--no-progress", "--set", "time.end=0.8", "--set", "output.snapshot_interval=0.2", *extra]
 
     def cmd(out, *extra):
         return [sys.executable, "-m", "solver", "run", common[0], "-o", str(out), *common[1:], *extra]

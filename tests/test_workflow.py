@@ -19,3 +19,29 @@ def test_snakemake_dry_run_plans_every_scene():
         for solver in ("wcsph", "isph"):
             assert f"results/runs/{scene}_{solver}.nc" in log
     assert "foundation_figure" in log and "foundation_accuracy" in log
+
+
+def test_wave_scene_of_the_grid_loads_and_gives_the_steady_window(tmp_path):
+    """The study's scene generator writes a valid wave_tank scene whose simulated time gives the
+    farthest gauge the configured number of whole steady periods."""
+    import importlib.util
+    import math
+
+    import yaml
+
+    from analysis.harmonics import steady_window
+    from solver.scenes import build_scene, load_config
+
+    spec = importlib.util.spec_from_file_location("wave_scene", ROOT / "workflow" / "scripts" / "wave_scene.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    settings = yaml.safe_load((ROOT / "workflow" / "config" / "quick.yaml").read_text())["wave_tank"]
+    out = tmp_path / "scene.yaml"
+    assert module.main(["--solver", "isph", "--kd", "0.6", "--depth-over-dx", "10", "--settings", yaml.safe_dump(settings), "-o", str(out)]) == 0
+    cfg = load_config(str(out))
+    assert cfg.solver == "isph" and cfg.wave.kd == 0.6 and math.isclose(cfg.tank.depth / cfg.resolution.dx, 10.0)
+    scene = build_scene(cfg)
+    omega = scene.attributes["wave_omega"][0]
+    x_far = max(scene.probes.gauge_x)
+    window = steady_window(x_far, omega, cfg.tank.depth, scene.attributes["paddle_ramp_duration"][0], reflection_distance=scene.attributes["tank_length"][0] - x_far, t_end=cfg.time.end)
+    assert window.n_periods >= settings["window_periods"], window

@@ -1,2 +1,18 @@
-# Default study: runs on a 2-core machine in a few minutes.
+# Default study: runs on a 2-core machine (about 20 minutes). The full-resolution grid of issue #4
+# (d/dx = 40, kd 0.6 to 2.5) is workflow/config/full.yaml, for the cluster profile.
 solvers: [wcsph, isph]
+
+wave_tank:
+  kd: [0.6, 1.0, 1.6]  # the frequency grid, as relative depth
+  depth_over_dx: [10]  # resolutions of the grid
+  convergence:  # extra runs at one kd for error against run time
+    kd: 1.0
+    depth_over_dx: [10, 20]
+  depth: 0.5  # m
+  steepness: 0.02  # H/L
+  height_over_depth: 1.6  # paddle and end-wall height
+  ramp_periods: 2
+  window_periods: 3  # whole steady periods at the farthest gauge
+  gauges_wavelengths: [0.5, 1.0, 1.5, 2.0]
+  profile_wavelengths: 1.0
+  profile_points: 8

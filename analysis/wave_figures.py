@@ -1,0 +1,115 @@
+"""Wave-tank study: summary table and figures from the per-run comparison table.
+
+Input: the CSV of ``python -m analysis.wave_tank`` over all runs of the grid. Output:
+
+* ``summary``: one row per run: first-harmonic height and phase error at the gauge one wavelength
+  from the paddle (``REFERENCE_GAUGE``), the largest velocity and dynamic-pressure amplitude errors
+  over the probe column, the height decay per wavelength, run time and size;
+* ``figure``: three panels: height error at one wavelength against kd for each solver and
+  resolution; the u, w and dynamic-pressure amplitude profiles against linear theory for the run
+  named by ``--profile-kd`` at the finest resolution; error against loop wall time (kd fixed,
+  several resolutions): what accuracy a minute of computing buys.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+
+REFERENCE_GAUGE = "eta_1.00L"
+MARKERS = {"isph": "o", "wcsph": "s"}
+COLOURS = {"isph": "tab:blue", "wcsph": "tab:red"}
+
+
+def summary(table: pd.DataFrame) -> pd.DataFrame:
+    rows = []
+    for run, t in table.groupby("run", sort=True):
+        first = t.iloc[0]
+        gauge = t[(t.quantity == "elevation") & (t.harmonic == 1) & (t.probe == REFERENCE_GAUGE)]
+        decay = t[t.quantity == "height_decay_per_wavelength"]
+
+        def worst(q):
+            e = t[t.quantity == q].amplitude_error.dropna()
+            return float(e.iloc[np.argmax(np.abs(e.values))]) if len(e) else np.nan
+
+        rows.append(dict(
+            run=run, solver=first.solver, kd=first.kd, steepness=first.steepness, d_over_dx=first.d_over_dx,
+            height_error_1L=float(gauge.amplitude_error.iloc[0]) if len(gauge) else np.nan,
+            phase_error_deg_1L=float(gauge.phase_error_deg.iloc[0]) if len(gauge) else np.nan,
+            worst_u_error=worst("u"), worst_w_error=worst("w"), worst_dynamic_pressure_error=worst("dynamic_pressure"),
+            height_decay_per_wavelength=float(decay.amplitude.iloc[0]) if len(decay) else np.nan,
+            wall_time_loop_s=first.wall_time_loop_s, n_particles=first.n_particles, status=first.status,
+        ))
+    return pd.DataFrame(rows)
+
+
+def figure(table: pd.DataFrame, out: Path, profile_kd: float, convergence_kd: float) -> None:
+    s = summary(table)
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.5))
+    ax = axes[0]
+    for (solver, ddx), g in s.groupby(["solver", "d_over_dx"]):
+        g = g.sort_values("kd")
+        ax.plot(g.kd, 100 * g.height_error_1L, marker=MARKERS.get(solver, "x"), color=COLOURS.get(solver), alpha=0.4 + 0.6 * (ddx / s.d_over_dx.max()), label=f"{solver.upper()}, d/dx = {ddx:g}")
+    ax.axhspan(-3, 3, color="0.9", zorder=0, label="issue #4 target (3%)")
+    ax.axhline(0.0, color="k", lw=0.8)
+    ax.set(xlabel="kd", ylabel="first-harmonic height error at x = L (%)", title="Wave height one wavelength from the paddle")
+    ax.legend(fontsize=8)
+
+    ax = axes[1]
+    finest = s[np.isclose(s.kd, profile_kd)].groupby("solver").d_over_dx.max()
+    for solver, ddx in finest.items():
+        run = s[(s.solver == solver) & np.isclose(s.kd, profile_kd) & (s.d_over_dx == ddx)].run.iloc[0]
+        t = table[table.run == run]
+        for q, ls in (("u", "-"), ("w", "--"), ("dynamic_pressure", ":")):
+            r = t[t.quantity == q].sort_values("z")
+            scale = r.amplitude_theory.max()
+            ax.plot(r.amplitude / scale, r.z, ls=ls, marker=MARKERS.get(solver), color=COLOURS.get(solver), label=f"{solver.upper()} {q}")
+            if solver == finest.index[0]:
+                ax.plot(r.amplitude_theory / scale, r.z, ls=ls, color="k", lw=1.2, label=f"linear theory {q}")
+    ax.set(xlabel="amplitude / largest theoretical amplitude in the column", ylabel="z (m)", title=f"Profiles one wavelength out, kd = {profile_kd:g}")
+    ax.legend(fontsize=7)
+
+    ax = axes[2]
+    conv = s[np.isclose(s.kd, convergence_kd)]
+    for solver, g in conv.groupby("solver"):
+        g = g.sort_values("wall_time_loop_s")
+        ax.loglog(g.wall_time_loop_s, np.abs(100 * g.height_error_1L), marker=MARKERS.get(solver), color=COLOURS.get(solver), label=solver.upper())
+        for _, r in g.iterrows():
+            ax.annotate(f"d/dx={r.d_over_dx:g}", (r.wall_time_loop_s, abs(100 * r.height_error_1L)), fontsize=7, textcoords="offset points", xytext=(4, 4))
+    ax.set(xlabel="time-loop wall time (s)", ylabel="|height error| at x = L (%)", title=f"Error against run time, kd = {convergence_kd:g}")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_name(f".{out.stem}.tmp{out.suffix}")
+    fig.savefig(tmp, dpi=120)
+    plt.close(fig)
+    tmp.replace(out)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m analysis.wave_figures", description="Summary table and figure of the wave-tank study.")
+    parser.add_argument("comparison", type=Path, help="CSV of python -m analysis.wave_tank")
+    parser.add_argument("--summary", type=Path, required=True)
+    parser.add_argument("--figure", type=Path, required=True)
+    parser.add_argument("--profile-kd", type=float, default=1.0)
+    parser.add_argument("--convergence-kd", type=float, default=1.0)
+    args = parser.parse_args(argv)
+    table = pd.read_csv(args.comparison)
+    s = summary(table)
+    args.summary.parent.mkdir(parents=True, exist_ok=True)
+    tmp = args.summary.with_name(f".{args.summary.name}.tmp")
+    s.to_csv(tmp, index=False, float_format="%.5g")
+    tmp.replace(args.summary)
+    figure(table, args.figure, args.profile_kd, args.convergence_kd)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,96 @@
+"""analysis.wave_tank on synthetic runs whose signals are the theory: errors must vanish.
+
+The signals carry the linear piston solution (with evanescent modes) plus the second harmonic,
+sampled like a solver output, so the comparison's windows, fits, phase convention, dynamic
+pressure and decay estimate are checked end to end against numbers known exactly.
+"""
+
+import json
+import math
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from analysis import wavemaker as wm
+from analysis.wave_tank import N_EVANESCENT, compare
+
+DEPTH, KD, STEEPNESS, G, RHO = 0.5, 1.0, 0.02, 9.81, 1000.0
+
+
+def synthetic_run(path, decay_rate=0.0):
+    k = KD / DEPTH
+    omega = math.sqrt(G * k * math.tanh(KD))
+    wavelength = 2 * math.pi / k
+    height = STEEPNESS * wavelength
+    stroke = float(wm.stroke_for_wave(height, omega, DEPTH))
+    period = 2 * math.pi / omega
+    t = np.arange(0.0, 30.0, period / 40)
+    gx = np.array([0.5, 1.0, 1.5, 2.0]) * wavelength
+    pz = np.linspace(-0.45, -0.15, 4)
+    px = np.full(4, wavelength)
+    rot = np.exp(1j * omega * t)[:, None]
+
+    def field(amplitude, x):
+        return np.real(amplitude[None, :] * rot) * np.exp(-decay_rate * x)[None, :]
+
+    e1 = wm.elevation_amplitude(gx, omega, DEPTH, stroke=stroke, n_evanescent=N_EVANESCENT)
+    e2 = wm.second_harmonic_amplitude(gx, height, omega, DEPTH)
+    elevation = field(e1, gx) + np.real(e2[None, :] * rot**2)
+    uu, ww = wm.velocity_amplitude(px, pz, omega, DEPTH, stroke=stroke, n_evanescent=N_EVANESCENT)
+    pd_ = wm.dynamic_pressure_amplitude(px, pz, omega, DEPTH, stroke=stroke, n_evanescent=N_EVANESCENT)
+    scalars = dict(wave_omega=omega, tank_depth=DEPTH, paddle_stroke=stroke, paddle_ramp_duration=2 * period,
+                   tank_length=4 * wavelength, gravity=G, density=RHO, wave_number=k, wave_height_target=height)
+    names = [f"p{i}" for i in range(4)]
+    ds = xr.Dataset(
+        {
+            **{name: ((), value) for name, value in scalars.items()},
+            "gauge_name": (("gauge",), [f"eta_{s:.2f}L" for s in (0.5, 1.0, 1.5, 2.0)]),
+            "gauge_x": (("gauge",), gx),
+            "elevation": (("time", "gauge"), elevation),
+            "velocity_probe_name": (("velocity_probe",), names),
+            "velocity_probe_x": (("velocity_probe",), px),
+            "velocity_probe_z": (("velocity_probe",), pz),
+            "u": (("time", "velocity_probe"), field(uu, px)),
+            "w": (("time", "velocity_probe"), field(ww, px)),
+            "pressure_probe_name": (("pressure_probe",), names),
+            "pressure_probe_x": (("pressure_probe",), px),
+            "pressure_probe_z": (("pressure_probe",), pz),
+            "pressure": (("time", "pressure_probe"), -RHO * G * pz[None, :] + field(pd_, px)),
+        },
+        coords={"time": t},
+        attrs=dict(scene="wave_tank", solver="isph", dx=0.05, scene_json=json.dumps({"wcsph": {}}), status="ok", wall_time_loop_s=1.0, n_particles=10),
+    )
+    ds.to_netcdf(path)
+    return wavelength
+
+
+def test_theory_compares_with_zero_error(tmp_path):
+    synthetic_run(tmp_path / "exact.nc")
+    table = compare(tmp_path / "exact.nc")
+    fitted = table[np.isfinite(table.amplitude_error)]
+    assert set(fitted.quantity) == {"elevation", "u", "w", "dynamic_pressure"}
+    # exact sinusoids sampled 40 times a period: the least-squares fit is exact to round-off
+    assert fitted.amplitude_error.abs().max() < 1e-9
+    assert fitted.phase_error_deg.abs().max() < 1e-7
+    decay = table[table.quantity == "height_decay_per_wavelength"].amplitude.iloc[0]
+    # the far field of linear theory does not decay; the evanescent modes have died out by L/2
+    assert abs(decay) < 1e-6
+
+
+def test_decay_per_wavelength_is_measured(tmp_path):
+    wavelength = synthetic_run(tmp_path / "decay.nc", decay_rate=0.05)
+    table = compare(tmp_path / "decay.nc")
+    decay = table[table.quantity == "height_decay_per_wavelength"].amplitude.iloc[0]
+    assert decay == pytest.approx(1 - math.exp(-0.05 * wavelength), rel=1e-4)
+    h1 = table[(table.quantity == "elevation") & (table.harmonic == 1) & (table.probe == "eta_1.00L")]
+    assert h1.amplitude_error.iloc[0] == pytest.approx(math.exp(-0.05 * wavelength) - 1, abs=2e-4)
+
+
+def test_probe_without_a_steady_window_is_reported_not_fitted(tmp_path):
+    synthetic_run(tmp_path / "short.nc")
+    ds = xr.load_dataset(tmp_path / "short.nc")
+    ds.isel(time=slice(0, 200)).to_netcdf(tmp_path / "cut.nc")  # 5 periods: the far gauges see no steady wave
+    table = compare(tmp_path / "cut.nc")
+    far = table[(table.quantity == "elevation") & (table.probe == "eta_2.00L")]
+    assert far.amplitude.isna().all() and far.note.str.len().min() > 10
