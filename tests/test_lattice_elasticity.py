@@ -9,6 +9,9 @@ angular velocity 2 rad/s and radius 0.15 m is set in the middle of the still_wat
 * with g = 9.81 m/s^2 (background 2.5 kPa at mid-depth) the rotation reverses within 0.15 s
   (core angular velocity -1.7 rad/s at 0.2 s): the particle lattice has a shear stiffness
   proportional to the background pressure. Fickian shifting (A = 2 or 20) does not remove it.
+These two use the symmetric pressure term. With the hydrostatic split (the default for scenes with
+a still-water level), most of the background is taken out of the pair term: the core still turns
+at 1.80 rad/s after 0.2 s and 1.46 rad/s after 0.3 s, a fluid with some stiffness left.
 """
 
 import numpy as np
@@ -41,9 +44,14 @@ def core_angular_velocity_after(duration, *overrides):
 
 def test_vortex_keeps_rotating_without_background_pressure():
     # viscous and acoustic losses over 0.3 s are below 1% (measured 1.993 rad/s)
-    assert core_angular_velocity_after(0.3, "fluid.gravity=0.01", "wcsph.sound_speed_factor=100") == pytest.approx(OMEGA, rel=0.02)
+    assert core_angular_velocity_after(0.3, "fluid.gravity=0.01", "wcsph.sound_speed_factor=100", "wcsph.pressure_gradient=symmetric") == pytest.approx(OMEGA, rel=0.02)
 
 
 @pytest.mark.xfail(strict=True, reason="lattice shear stiffness under hydrostatic pressure: the core reverses (-1.7 rad/s at 0.2 s)")
 def test_vortex_keeps_rotating_under_hydrostatic_pressure():
-    assert core_angular_velocity_after(0.2) == pytest.approx(OMEGA, rel=0.1)
+    assert core_angular_velocity_after(0.2, "wcsph.pressure_gradient=symmetric") == pytest.approx(OMEGA, rel=0.1)
+
+
+def test_hydrostatic_split_keeps_the_vortex_turning():
+    """Measured 1.80 rad/s at 0.2 s (symmetric form: -1.7): a regression guard of the remedy."""
+    assert core_angular_velocity_after(0.2, "wcsph.pressure_gradient=hydrostatic_split") > 1.5

@@ -11,7 +11,7 @@ quartic, DBC walls), 3 s, signal = gauge(L/4) - gauge(3L/4):
   under a positive (hydrostatic) pressure makes the particles an elastic crystal whose shear
   stiffness adds to gravity's restoring force (test_lattice_elasticity). Fickian shifting leaves
   it unchanged; the difference form L_i (p_j - p_i) was unstable.
-* hydrostatic split (the default of this scene and of wave_tank): the same symmetric form applied
+* hydrostatic split (the default of every scene with a still-water level): the symmetric form applied
   to p - rho0 g q(z), q the still-water hydrostatic head faded to 0 over 2h below z = 0, with
   rho0 g grad q added exactly. It removes most of the background pressure that stiffens the
   lattice: T error -9.3%, decay 18% per period. Removing the reference all the way to the surface

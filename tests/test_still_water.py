@@ -1,4 +1,8 @@
-"""still_water, WCSPH: a hydrostatic tank must stay at rest with p = rho g |z|."""
+"""still_water, WCSPH: a hydrostatic tank must stay at rest with p = rho g |z|.
+
+The default pressure term is the hydrostatic split (wcsph.pressure_gradient); the symmetric form
+is measured too, because its bias is the kernel's lattice error (test below).
+"""
 
 import numpy as np
 import pytest
@@ -6,15 +10,27 @@ import pytest
 G, RHO, DEPTH = 9.81, 1000.0, 0.5
 
 
-@pytest.fixture(scope="module")
-def still_water(tmp_path_factory):
+def _run(tmp_path_factory, *sets):
     import xarray as xr
 
     from solver.cli import main
 
     out = tmp_path_factory.mktemp("still") / "still.nc"
-    assert main(["run", "still_water", "-o", str(out), "--no-progress", "--set", "output.snapshot_interval=2.0"]) == 0
+    argv = ["run", "still_water", "-o", str(out), "--no-progress", "--set", "output.snapshot_interval=2.0"]
+    for item in sets:
+        argv += ["--set", item]
+    assert main(argv) == 0
     return xr.load_dataset(out)
+
+
+@pytest.fixture(scope="module")
+def still_water(tmp_path_factory):
+    return _run(tmp_path_factory)
+
+
+@pytest.fixture(scope="module")
+def still_water_symmetric(tmp_path_factory):
+    return _run(tmp_path_factory, "wcsph.pressure_gradient=symmetric")
 
 
 def pressure_ratio(ds):
@@ -40,25 +56,28 @@ def test_tank_stays_at_rest(still_water):
     assert np.abs(ds.elevation.values).max() < 0.1 * dx
 
 
-def test_pressure_bias_is_the_kernel_lattice_error(still_water):
-    """Measured: p / (rho g |z|) = 1.031 to 1.033 at d/dx = 20 (1.034 to 1.035 at d/dx = 40).
+def test_pressure_bias_is_the_kernel_lattice_error(still_water_symmetric):
+    """Symmetric form, measured: p / (rho g |z|) = 1.031 to 1.033 at d/dx = 20 (1.034 to 1.035 at d/dx = 40).
 
     The bias does not shrink with dx. Most of it is the lattice second moment of the quartic kernel
     at h = 1.3 dx, M = 0.9775 (test_kernels): the symmetric SPH pressure gradient of a linear field
     is 2.25% short, so equilibrium on a lattice needs 2.3% more pressure; at h = 1.5 dx (M = 1.021)
     the bias changes sign as M - 1 does (measured -1.6% to -0.3%). The bound is the measured bias with a margin, and the sign is asserted.
     """
-    ratio = pressure_ratio(still_water)
+    ratio = pressure_ratio(still_water_symmetric)
     assert np.all(ratio > 1.0) and np.all(ratio < 1.04), ratio
 
 
-@pytest.mark.xfail(strict=True, reason="issue #2 asks for 2%; measured +3.1% to +3.3% (see test above)")
 def test_pressure_within_two_percent(still_water):
-    assert np.all(np.abs(pressure_ratio(still_water) - 1.0) < 0.02)
+    """Issue #2's 2%, with the default hydrostatic split: measured +0.22%, +0.31%, +0.41% at
+    z = -d/4, -d/2, -3d/4. The hydrostatic part of the gradient is exact there, so the kernel's
+    lattice error acts only on the small remainder."""
+    ratio = pressure_ratio(still_water)
+    assert np.all(np.abs(ratio - 1.0) < 0.02), ratio
 
 
 def test_extrapolated_walls_reduce_the_bias(tmp_path):
-    """Adami et al. (2012) wall pressure (Wendland weights): measured 1.6%, 1.8%, 2.1% above
+    """Symmetric form, Adami et al. (2012) wall pressure (Wendland weights): measured 1.6%, 1.8%, 2.1% above
     rho g |z| at the probes, against 3.1% to 3.3% with DBC. (With quartic weights it read 1.5% to
     2.0%, but those weights turn negative for q > 1.8 and broke a wall row with one far
     neighbour in ISPH; the issue's 2% is met at two probes of three.)"""
@@ -67,7 +86,7 @@ def test_extrapolated_walls_reduce_the_bias(tmp_path):
     from solver.cli import main
 
     out = tmp_path / "still_adami.nc"
-    assert main(["run", "still_water", "-o", str(out), "--no-progress", "--set", "wcsph.boundary=extrapolated"]) == 0
+    assert main(["run", "still_water", "-o", str(out), "--no-progress", "--set", "wcsph.boundary=extrapolated", "--set", "wcsph.pressure_gradient=symmetric"]) == 0
     ds = xr.load_dataset(out)
     assert ds.attrs["status"] == "ok"
     ratio = pressure_ratio(ds)

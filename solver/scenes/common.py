@@ -58,7 +58,7 @@ def common_schema(scene_name: str) -> dict:
             "delta": Field(0.1, "delta-SPH coefficient", float, ge=0.0, le=1.0),
             "boundary": Field("dbc", "dummy-particle pressure: dbc (continuity + equation of state, Crespo et al. 2007) or extrapolated from the fluid (Adami et al. 2012)", str, choices=("dbc", "extrapolated")),
             "shifting": Field(False, "Fickian particle shifting (see the shifting section)", bool),
-            "pressure_gradient": Field("symmetric", "pressure term: symmetric (p_i + p_j) form, or hydrostatic_split: the same form on p minus a still-water hydrostatic reference (faded out over split_depth below z = 0), whose gradient is added exactly", str, choices=("symmetric", "hydrostatic_split")),
+            "pressure_gradient": Field("hydrostatic_split", "pressure term: symmetric (p_i + p_j) form, or hydrostatic_split: the same form on p minus the still-water (z = 0) hydrostatic pressure faded out over split_depth below z = 0, whose gradient is added exactly (the background pressure makes the particle lattice shear-elastic)", str, choices=("symmetric", "hydrostatic_split")),
             "split_depth": Field(2.0, "depth below the still-water level over which the hydrostatic_split reference fades to zero, in units of h", float, gt=0.0, le=100.0),
             "neighbour_skin": Field(0.2, "Verlet skin of the neighbour list, in units of h", float, ge=0.0, le=1.0),
         },

@@ -33,6 +33,8 @@ SCHEMA = with_defaults(
         "fluid.alpha": 0.05,
         "time.end": 0.35,  # t sqrt(2g/a) = 3.1: the surge phase, just before it hits the far wall
         "time.probe_interval": 0.005,
+        # no still-water level to take a hydrostatic reference from: the plain symmetric form
+        "wcsph.pressure_gradient": "symmetric",
     },
 )
 

@@ -42,8 +42,6 @@ SCHEMA = with_defaults(
         "time.probe_interval": 0.01,
         "probes.gauges": [{"name": "quarter", "x": 0.25}, {"name": "three_quarter", "x": 0.75}],
         "probes.velocity": [{"name": "centre_mid_depth", "x": 0.5, "z": -0.25}],
-        # measured period error -24% with the symmetric form, -10% with the split (tests/test_standing_wave.py)
-        "wcsph.pressure_gradient": "hydrostatic_split",
     },
 )
 

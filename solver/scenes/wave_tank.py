@@ -69,10 +69,6 @@ SCHEMA = with_defaults(
         "resolution.dx": 0.025,
         "time.end": 20.0,
         "time.probe_interval": 0.02,
-        # the symmetric form's hydrostatic background makes the lattice elastic and damps the
-        # waves: measured at d/dx = 20, kd = 1, H/L = 0.02, first-harmonic height at one
-        # wavelength -73% (symmetric) against -18% (split)
-        "wcsph.pressure_gradient": "hydrostatic_split",
     },
 )
 
