@@ -63,6 +63,28 @@ def test_same_scene_same_numbers_with_one_thread(tmp_path):
     assert {k: v for k, v in a.attrs.items() if k not in timing} == {k: v for k, v in b.attrs.items() if k not in timing}
 
 
+def test_same_scene_same_bytes_with_one_thread_apart_from_timestamps(tmp_path):
+    """Issue #5: identical output bytes apart from provenance timestamps. The volatile attributes
+    (creation time, wall and compile times, throughput, and the command line, which names the
+    output file) are overwritten in place with equal placeholders of the same length; HDF5 then
+    recomputes its header checksums, and what remains must be the same file byte for byte."""
+    import netCDF4
+
+    paths = []
+    for name in ("a.nc", "b.nc"):
+        out = tmp_path / name
+        subprocess.run([sys.executable, "-m", "solver", "run", "wave_tank", "-o", str(out), "--no-progress", "--threads", "1", "--set", "resolution.dx=0.05", "--set", "time.end=0.2"], check=True, capture_output=True)
+        paths.append(out)
+    assert paths[0].read_bytes() != paths[1].read_bytes()  # the timestamps do differ
+    for path in paths:
+        with netCDF4.Dataset(path, "a") as ds:
+            for key in ("wall_time_loop_s", "compile_time_s", "particle_steps_per_s"):
+                setattr(ds, key, 0.0)
+            ds.created = "x" * len(ds.created)
+            ds.command = "x" * len(ds.command)
+    assert paths[0].read_bytes() == paths[1].read_bytes()
+
+
 documents = st.recursive(
     st.none() | st.booleans() | st.integers(-10, 10) | st.floats(allow_nan=True) | st.text(max_size=8),
     lambda children: st.lists(children, max_size=3) | st.dictionaries(
