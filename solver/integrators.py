@@ -170,7 +170,8 @@ class IsphIntegrator:
         self.stats = {"ppe_iterations": 0, "ppe_residual": 0.0, "free_surface_particles": 0, "ppe_fallbacks": 0}
         self.ppe_seconds = 0.0
         self._amg = None
-        self._amg_order = self._amg_age = 0
+        self._amg_pid = None  # particle identities in the order the AMG hierarchy was built for
+        self._amg_age = 0
         self._amg_iterations = None
 
     def time_step(self) -> float:
@@ -241,17 +242,16 @@ class IsphIntegrator:
             iterations[0] += 1
 
         # The matrix changes little from step to step, so an AMG hierarchy stays a good
-        # preconditioner for a while: rebuild it only when the solve slows down (or the particle
-        # order changed with a neighbour-list rebuild).
-        if self._amg is None or self._amg_order != self.neighbours.builds or self._amg_age >= AMG_MAX_AGE:
-            self._amg = pyamg.smoothed_aggregation_solver(matrix, symmetry="nonsymmetric", max_coarse=200).aspreconditioner()
-            self._amg_order, self._amg_age, self._amg_iterations = self.neighbours.builds, 0, None
-        solution, info = splinalg.bicgstab(matrix, rhs, x0=p.p.copy(), rtol=self.opts.ppe_tolerance, atol=0.0, maxiter=self.opts.ppe_max_iterations, M=self._amg, callback=count)
+        # preconditioner for a while: rebuild it only when the solve slows down or it has served
+        # AMG_MAX_AGE steps. A neighbour-list rebuild reorders the particles; the old hierarchy
+        # then serves through the permutation (by particle identity) instead of being rebuilt.
+        if self._amg is None or self._amg_age >= AMG_MAX_AGE:
+            self._build_amg(matrix)
+        solution, info = splinalg.bicgstab(matrix, rhs, x0=p.p.copy(), rtol=self.opts.ppe_tolerance, atol=0.0, maxiter=self.opts.ppe_max_iterations, M=self._preconditioner(), callback=count)
         if info != 0 and self._amg_age > 0:  # a stale preconditioner: rebuild once and retry
-            self._amg = pyamg.smoothed_aggregation_solver(matrix, symmetry="nonsymmetric", max_coarse=200).aspreconditioner()
-            self._amg_age, self._amg_iterations = 0, None
+            self._build_amg(matrix)
             iterations[0] = 0
-            solution, info = splinalg.bicgstab(matrix, rhs, x0=p.p.copy(), rtol=self.opts.ppe_tolerance, atol=0.0, maxiter=self.opts.ppe_max_iterations, M=self._amg, callback=count)
+            solution, info = splinalg.bicgstab(matrix, rhs, x0=p.p.copy(), rtol=self.opts.ppe_tolerance, atol=0.0, maxiter=self.opts.ppe_max_iterations, M=self._preconditioner(), callback=count)
         self._amg_age += 1
         if self._amg_iterations is None:
             self._amg_iterations = iterations[0]
@@ -262,6 +262,28 @@ class IsphIntegrator:
             raise HealthError(f"pressure Poisson solve did not converge: relative residual {residual:.3g} after {iterations[0]} iterations (isph.ppe_tolerance = {self.opts.ppe_tolerance:g})")
         p.p[:] = solution
         self.stats.update(ppe_iterations=iterations[0], ppe_residual=residual)
+
+    def _build_amg(self, matrix):
+        self._amg = pyamg.smoothed_aggregation_solver(matrix, symmetry="nonsymmetric", max_coarse=200).aspreconditioner()
+        self._amg_pid = self.particles.pid.copy()
+        self._amg_age, self._amg_iterations = 0, None
+
+    def _preconditioner(self):
+        """The AMG preconditioner in the current particle order."""
+        pid = self.particles.pid
+        if np.array_equal(pid, self._amg_pid):
+            return self._amg
+        position = np.empty_like(self._amg_pid)
+        position[self._amg_pid] = np.arange(pid.shape[0])
+        old = position[pid]  # old index of each current row
+        amg, n = self._amg, pid.shape[0]
+
+        def apply(r):
+            r_old = np.empty_like(r)
+            r_old[old] = r.ravel()
+            return amg.matvec(r_old)[old]
+
+        return splinalg.LinearOperator((n, n), matvec=apply, dtype=np.float64)
 
     def step(self, t: float, t_end: float) -> float:
         p, nl = self.particles, self.neighbours
@@ -296,7 +318,11 @@ class IsphIntegrator:
         if self.opts.shifting:
             shifting_displacements(p.x, p.z, p.u, p.w, volume, p.kind, self.surface, self.normal_x, self.normal_z, nl.start, nl.index, self.kernel, self.h, self.dx, self.shift_coefficient, dt, self.max_shift, self.shift_x, self.shift_z)
             apply_shift(p.x, p.z, self.shift_x, self.shift_z)
-        self._last_move = dt * wcsph.max_speed(p.u, p.w) + (self.max_shift if self.opts.shifting else 0.0)
+        # the next step's move, predicted from this one's with a 50% margin; counting every shift
+        # at its cap (0.1 dx) rebuilt the list, and the AMG hierarchy with it, almost every step
+        # once waves arrived (953 rebuilds in 1318 steps, measured on a coarse kd = 0.6 tank)
+        shift = wcsph.max_speed(self.shift_x, self.shift_z) if self.opts.shifting else 0.0
+        self._last_move = 1.5 * (dt * wcsph.max_speed(p.u, p.w) + min(shift, self.max_shift))
         return dt
 
     snapshot_variables = {
