@@ -132,7 +132,13 @@ def run(scene, writer, progress: Progress | None = None, checkpoint_every: float
     from . import checkpoint
 
     cfg = scene.config
-    compile_time = warm_up(scene)
+    t_wall = time.perf_counter()
+    try:
+        compile_time = warm_up(scene)
+    except KeyboardInterrupt:  # Ctrl-C while compiling: nothing new computed, the file says so
+        t0 = float(resume["loop_t"]) if resume is not None else 0.0
+        steps0 = int(resume["loop_steps"]) if resume is not None else 0
+        return RunSummary("interrupted", t0, steps0, 0.0, time.perf_counter() - t_wall, scene.particles.n, 0)
     integrator = make_integrator(scene)
     t_end = cfg.time.end
     interval = cfg.time.probe_interval

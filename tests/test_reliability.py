@@ -36,11 +36,13 @@ def test_blow_up_is_written_and_marked(tmp_path):
 
 def test_interrupt_writes_what_exists(tmp_path):
     out = tmp_path / "int.nc"
-    proc = subprocess.Popen([sys.executable, "-m", "solver", "run", "standing_wave", "-o", str(out), "--no-progress", "--set", "time.end=100"], stderr=subprocess.PIPE, text=True)
-    deadline = time.time() + 120
-    while time.time() < deadline and not any(p.name.startswith(".int.nc.tmp") for p in tmp_path.iterdir()):
-        time.sleep(0.2)
-    time.sleep(4.0)  # past compilation, into the time loop
+    proc = subprocess.Popen([sys.executable, "-m", "solver", "run", "standing_wave", "-o", str(out), "--progress", "--set", "time.end=100"], stderr=subprocess.PIPE, text=True)
+    # wait for the progress line: the time loop is running (however loaded the machine is)
+    seen = ""
+    deadline = time.time() + 300
+    while time.time() < deadline and "steps/s" not in seen:
+        seen += proc.stderr.read(1)
+    time.sleep(0.5)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 130, err
@@ -48,6 +50,19 @@ def test_interrupt_writes_what_exists(tmp_path):
     assert ds.attrs["status"] == "interrupted"
     assert ds.sizes["time"] >= 1 and float(ds.time[-1]) < 100
     assert [p.name for p in tmp_path.iterdir()] == ["int.nc"]
+
+
+def test_interrupt_while_compiling_is_marked(tmp_path, monkeypatch):
+    """Ctrl-C before the time loop (numba compiling) ends the run as interrupted, not a traceback."""
+    from solver import timeloop
+    from solver.scenes import build_scene
+
+    def interrupted(scene):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(timeloop, "warm_up", interrupted)
+    summary = timeloop.run(build_scene(load_config("still_water")), writer=None)
+    assert summary.status == "interrupted" and summary.steps == 0
 
 
 def test_same_scene_same_numbers_with_one_thread(tmp_path):
