@@ -10,7 +10,6 @@ import time
 
 import numpy as np
 import pyamg
-from scipy import sparse
 from scipy.sparse import linalg as splinalg
 
 from . import isph, wcsph

@@ -1,7 +1,6 @@
 """Failures are written and marked, interrupts too, bad documents never give a traceback, and a
 run is reproducible."""
 
-import os
 import signal
 import subprocess
 import sys

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from analysis import wavemaker as wm
-from solver.damping import DampingLayer, damp_velocities
-from solver.motion import PrescribedMotion, RampedSine, apply_motions, set_accelerations, set_velocities
+from solver.damping import damp_velocities
+from solver.motion import RampedSine, apply_motions, set_accelerations, set_velocities
 from solver.particles import BOUNDARY, FIXED_WALL_GROUP, FLUID
 from solver.scenes import build_scene, load_config
 from solver.scenes.wave_tank import PADDLE_GROUP
