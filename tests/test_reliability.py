@@ -35,7 +35,11 @@ def test_blow_up_is_written_and_marked(tmp_path):
 
 def test_interrupt_writes_what_exists(tmp_path):
     out = tmp_path / "int.nc"
-    proc = subprocess.Popen([sys.executable, "-m", "solver", "run", "standing_wave", "-o", str(out), "--progress", "--set", "time.end=100"], stderr=subprocess.PIPE, text=True)
+    # A shell without job control starts background jobs with SIGINT ignored, and Python keeps an
+    # ignored SIGINT ignored: restore the default so the test means the same when CI itself runs
+    # in the background (measured: the run went on for 120 s after the signal otherwise).
+    proc = subprocess.Popen([sys.executable, "-m", "solver", "run", "standing_wave", "-o", str(out), "--progress", "--set", "time.end=100"], stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     # wait for the progress line: the time loop is running (however loaded the machine is)
     seen = ""
     deadline = time.time() + 300
