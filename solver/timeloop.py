@@ -92,6 +92,12 @@ class Sampler:
 DENSITY_BOUNDS = (0.8, 1.25)
 
 
+#: a step shorter than this fraction of the first one means the run has stalled. Healthy runs stay
+#: far above it (an ISPH dam break's impact: ~0.1); an ISPH wave tank at d/dx = 40 crawled at
+#: ~6e-4 of its first step for minutes, which the former 1e-4 let pass
+DT_COLLAPSE_FRACTION = 1e-3
+
+
 def check_health(p: ParticleSet, bounds, t: float, rho0: float):
     if not (np.isfinite(p.x).all() and np.isfinite(p.z).all() and np.isfinite(p.u).all() and np.isfinite(p.w).all() and np.isfinite(p.rho).all() and np.isfinite(p.p).all()):
         raise HealthError("non-finite particle state (NaN or Inf)")
@@ -180,7 +186,7 @@ def run(scene, writer, progress: Progress | None = None, checkpoint_every: float
             steps += 1
             if dt_first is None:
                 dt_first = dt
-            elif dt < 1e-4 * dt_first and t < t_end - 1e-9 and t < next_sample - 1e-9:
+            elif dt < DT_COLLAPSE_FRACTION * dt_first and t < t_end - 1e-9 and t < next_sample - 1e-9:
                 raise HealthError(f"time step collapsed to {dt:.3g} s (started at {dt_first:.3g} s)")
             if progress is not None:
                 progress.update(t, steps)

@@ -68,6 +68,44 @@ def test_interrupt_while_compiling_is_marked(tmp_path, monkeypatch):
     assert summary.status == "interrupted" and summary.steps == 0
 
 
+def test_collapsing_time_step_fails_the_run(monkeypatch):
+    """A run whose step shrinks below DT_COLLAPSE_FRACTION of its first one stops as failed."""
+    from solver import timeloop
+    from solver.scenes import build_scene
+
+    real = timeloop.make_integrator
+
+    class Stalling:
+        def __init__(self, inner):
+            self.inner, self.steps = inner, 0
+
+        def __getattr__(self, name):
+            return getattr(self.inner, name)
+
+        def step(self, t, t_end):
+            self.steps += 1
+            # from the fourth step on, steps of 5e-4 of the first (about 6e-4 was measured in a stall)
+            return self.inner.step(t, t_end if self.steps < 4 else t + 5e-4 * self.first)
+
+        @property
+        def first(self):
+            return self.inner.time_step()
+
+    class NoWriter:
+        path = None
+
+        def sample(self, *args):
+            pass
+
+        def snapshot(self, *args):
+            pass
+
+    monkeypatch.setattr(timeloop, "make_integrator", lambda scene: Stalling(real(scene)))
+    summary = timeloop.run(build_scene(load_config("still_water", ["time.probe_interval=1.0"])), NoWriter())
+    assert summary.status.startswith("failed: time step collapsed"), summary.status
+    assert summary.steps == 4
+
+
 def test_same_scene_same_numbers_with_one_thread(tmp_path):
     runs = []
     for name in ("a.nc", "b.nc"):
