@@ -13,7 +13,7 @@ from __future__ import annotations
 import json
 import math
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -119,8 +119,6 @@ def defaults(schema: Schema) -> dict:
 
 def with_defaults(schema: Schema, overrides: dict) -> Schema:
     """A copy of ``schema`` whose defaults at dotted paths are replaced (per-scene defaults)."""
-    from dataclasses import replace
-
     out = {k: (with_defaults(v, {}) if isinstance(v, dict) else v) for k, v in schema.items()}
     for dotted, value in overrides.items():
         keys = dotted.split(".")
@@ -156,8 +154,6 @@ def _coerce(path: str, spec: Field, value):
     if kind == "floats":
         if not isinstance(value, list):
             raise ConfigError(path, f"must be a list of numbers, got {value!r}")
-        from dataclasses import replace
-
         item = replace(spec, type=float, nullable=False)
         return [_coerce(f"{path}[{k}]", item, v) for k, v in enumerate(value)]
     if kind is bool:

@@ -61,6 +61,8 @@ class WcsphIntegrator:
         # the prescribed acceleration on moving groups (DBC dummies do not use it)
         self.wall_ax, self.wall_az = np.zeros(n if self.extrapolated_walls else 1), np.zeros(n if self.extrapolated_walls else 1)
         self.ax, self.az, self.drho, self.mu_max = (np.zeros(n) for _ in range(4))
+        if self.split_depth > 0.0:
+            self.pair_pressure = np.zeros(n)
         self.x_n, self.z_n, self.u_n, self.w_n, self.rho_n = (np.zeros(n) for _ in range(5))
         self.shifting = cfg.shifting.coefficient if cfg.wcsph.shifting else 0.0
         self.max_shift = cfg.shifting.max_shift * scene.dx
@@ -76,8 +78,12 @@ class WcsphIntegrator:
             if self.motions:
                 set_accelerations(self.wall_ax, self.wall_az, p.group, self.motions, t)
             wcsph.extrapolate_wall_pressure(p.x, p.z, p.rho, p.p, p.kind, nl.start, nl.index, self.kernel, self.h, self.rho0, self.c0, self.g, self.wall_ax, self.wall_az)
+        pair_pressure = p.p
+        if self.split_depth > 0.0:
+            pair_pressure = self.pair_pressure
+            wcsph.subtract_reference_pressure(p.z, p.p, self.rho0, self.g, self.split_depth, pair_pressure)
         wcsph.rates(
-            p.x, p.z, p.u, p.w, p.rho, p.p, p.mass, p.kind, nl.start, nl.index,
+            p.x, p.z, p.u, p.w, p.rho, pair_pressure, p.mass, p.kind, nl.start, nl.index,
             self.kernel, self.h, self.c0, self.rho0, self.g,
             self.viscosity, self.alpha, self.nu, self.diffusion, self.delta, self.boundary_forces, not self.extrapolated_walls, self.split_depth,
             self.ax, self.az, self.drho, self.mu_max,

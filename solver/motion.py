@@ -59,10 +59,6 @@ class RampedSine:
     def acceleration(self, t: float) -> tuple[float, float]:
         return self._along(self._scalar(t)[2])
 
-    @property
-    def max_excursion(self) -> float:
-        return abs(self.amplitude)
-
 
 @dataclass(frozen=True)
 class PrescribedMotion:

@@ -75,6 +75,14 @@ def reference_head_slope(z, depth):
     return -1.0
 
 
+@numba.njit(cache=True, parallel=True)
+def subtract_reference_pressure(z, p, rho0, gravity, depth, out):
+    """out = p - rho0 g q(z): the pressure the split form's pair term acts on (once per particle,
+    not once per pair)."""
+    for i in numba.prange(z.shape[0]):
+        out[i] = p[i] - rho0 * gravity * reference_head(z[i], depth)
+
+
 @numba.njit(cache=True, parallel=True, fastmath=FASTMATH)
 def rates(
     x, z, u, w, rho, p, mass, kind, start, index,
@@ -83,6 +91,10 @@ def rates(
     ax, az, drho, mu_max,
 ):
     """Accelerations (ax, az), density rates drho and max_j |mu_ij| (for the time step).
+
+    ``p`` is the pressure the symmetric pair term acts on: the pressure itself, or with
+    ``split_depth > 0`` the pressure minus the reference rho0 g q(z)
+    (``subtract_reference_pressure``), whose gradient is then added exactly here.
 
     Boundary particles get drho from their fluid neighbours when ``boundary_continuity`` (DBC;
     extrapolated walls take their pressure from ``extrapolate_wall_pressure`` instead and skip
@@ -101,8 +113,6 @@ def rates(
         wi = w[i]
         rhoi = rho[i]
         pi = p[i]
-        if split_depth > 0.0:
-            pi -= rho0 * gravity * reference_head(zi, split_depth)
         fluid_i = kind[i] == FLUID
         forces_i = fluid_i or boundary_forces
         if not fluid_i and not boundary_forces and not boundary_continuity:
@@ -144,8 +154,7 @@ def rates(
                 sdr -= diffusion_coeff * drho_ij * f * mj / rhoj
             if not forces_i:
                 continue
-            pj = p[j] - rho0 * gravity * reference_head(z[j], split_depth) if split_depth > 0.0 else p[j]
-            pcoeff = -mj * (pi + pj) / (rhoi * rhoj) * f
+            pcoeff = -mj * (pi + p[j]) / (rhoi * rhoj) * f
             spx += pcoeff * dx
             spz += pcoeff * dz
             if viscosity == 1:

@@ -122,7 +122,8 @@ def build(cfg) -> Scene:
     # The paddle sweeps 0 <= |x| <= S/2: generated and listed probes must lie downstream of it,
     # and the stations upstream of the damping layer (a station in the layer measures the layer).
     reach = 0.5 * stroke
-    first_probe = min([s * wavelength for s in stations] + [r.x for r in (*cfg.probes.gauges, *cfg.probes.pressure, *cfg.probes.velocity)], default=math.inf)
+    profile = [st.profile_wavelengths * wavelength] if st.profile_wavelengths is not None else []
+    first_probe = min([s * wavelength for s in stations] + profile + [r.x for r in (*cfg.probes.gauges, *cfg.probes.pressure, *cfg.probes.velocity)], default=math.inf)
     if reach + 2.0 * h >= min(damping_start, first_probe):
         raise ConfigError("wave.height" if cfg.wave.height is not None else "wave.steepness", f"needs a paddle stroke S = {stroke:.4g} m whose forward reach S/2 + 2h = {reach + 2 * h:.4g} m passes the first probe or the damping layer at x = {min(damping_start, first_probe):.4g} m; use a smaller wave or move the probes")
     for i, s in enumerate(stations):

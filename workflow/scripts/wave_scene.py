@@ -16,11 +16,11 @@ from pathlib import Path
 
 import yaml
 
-from solver.wave_theory import group_velocity
+from solver.wave_theory import G, group_velocity
 
 
 def scene(solver: str, kd: float, depth_over_dx: float, settings: dict) -> dict:
-    depth, g = float(settings["depth"]), 9.81
+    depth, g = float(settings["depth"]), G  # the scenes' default gravity
     k = kd / depth
     omega = math.sqrt(g * k * math.tanh(kd))
     period, wavelength = 2 * math.pi / omega, 2 * math.pi / k
