@@ -56,6 +56,7 @@ class WcsphIntegrator:
         n = self.particles.n
         self.extrapolated_walls = cfg.wcsph.boundary == "extrapolated"
         self.split_depth = cfg.wcsph.split_depth * self.h if cfg.wcsph.pressure_gradient == "hydrostatic_split" else 0.0
+        self.split_clearance = cfg.wcsph.split_clearance if cfg.wcsph.split_clearance is not None else scene.trough_depth
         self.damping = scene.damping
         # per-particle wall acceleration for the extrapolated dummy pressure: zero on fixed walls,
         # the prescribed acceleration on moving groups (DBC dummies do not use it)
@@ -81,11 +82,11 @@ class WcsphIntegrator:
         pair_pressure = p.p
         if self.split_depth > 0.0:
             pair_pressure = self.pair_pressure
-            wcsph.subtract_reference_pressure(p.z, p.p, self.rho0, self.g, self.split_depth, pair_pressure)
+            wcsph.subtract_reference_pressure(p.z, p.p, self.rho0, self.g, self.split_clearance, self.split_depth, pair_pressure)
         wcsph.rates(
             p.x, p.z, p.u, p.w, p.rho, pair_pressure, p.mass, p.kind, nl.start, nl.index,
             self.kernel, self.h, self.c0, self.rho0, self.g,
-            self.viscosity, self.alpha, self.nu, self.diffusion, self.delta, self.boundary_forces, not self.extrapolated_walls, self.split_depth,
+            self.viscosity, self.alpha, self.nu, self.diffusion, self.delta, self.boundary_forces, not self.extrapolated_walls, self.split_clearance, self.split_depth,
             self.ax, self.az, self.drho, self.mu_max,
         )
 

@@ -53,41 +53,46 @@ def equation_of_state(rho, rho0, sound_speed, p):
 
 
 @numba.njit(cache=True, inline="always")
-def reference_head(z, depth):
+def reference_head(z, clearance, depth):
     """q(z) of the reference pressure rho0 g q(z) taken out of the pair term (split form).
 
-    q = -z - depth/2 below z = -depth (the still-water hydrostatic head, offset), q = z^2/(2 depth)
-    between, 0 above the still-water level: C1, so its gradient, added exactly, has no jump.
+    With s = z + clearance: q = 0 above s = 0, q = s^2/(2 depth) for -depth < s < 0, and
+    q = -s - depth/2 below (the still-water hydrostatic head, offset by clearance + depth/2). C1,
+    so its gradient, added exactly, has no jump. ``clearance`` is the deepest a trough can reach:
+    a free-surface particle must never carry a reference, because its truncated kernel sum turns
+    p - rho0 g q into a force of order g q / h (a trough below the reference deepens).
     """
-    if z >= 0.0:
+    s = z + clearance
+    if s >= 0.0:
         return 0.0
-    if z > -depth:
-        return 0.5 * z * z / depth
-    return -z - 0.5 * depth
+    if s > -depth:
+        return 0.5 * s * s / depth
+    return -s - 0.5 * depth
 
 
 @numba.njit(cache=True, inline="always")
-def reference_head_slope(z, depth):
-    if z >= 0.0:
+def reference_head_slope(z, clearance, depth):
+    s = z + clearance
+    if s >= 0.0:
         return 0.0
-    if z > -depth:
-        return z / depth
+    if s > -depth:
+        return s / depth
     return -1.0
 
 
 @numba.njit(cache=True, parallel=True)
-def subtract_reference_pressure(z, p, rho0, gravity, depth, out):
+def subtract_reference_pressure(z, p, rho0, gravity, clearance, depth, out):
     """out = p - rho0 g q(z): the pressure the split form's pair term acts on (once per particle,
     not once per pair)."""
     for i in numba.prange(z.shape[0]):
-        out[i] = p[i] - rho0 * gravity * reference_head(z[i], depth)
+        out[i] = p[i] - rho0 * gravity * reference_head(z[i], clearance, depth)
 
 
 @numba.njit(cache=True, parallel=True, fastmath=FASTMATH)
 def rates(
     x, z, u, w, rho, p, mass, kind, start, index,
     kernel, h, sound_speed, rho0, gravity,
-    viscosity, alpha, nu, diffusion, delta, boundary_forces, boundary_continuity, split_depth,
+    viscosity, alpha, nu, diffusion, delta, boundary_forces, boundary_continuity, split_clearance, split_depth,
     ax, az, drho, mu_max,
 ):
     """Accelerations (ax, az), density rates drho and max_j |mu_ij| (for the time step).
@@ -174,7 +179,7 @@ def rates(
             ax[i] = sax
             az[i] = saz - gravity
             if split_depth > 0.0:
-                az[i] -= gravity * rho0 / rhoi * reference_head_slope(zi, split_depth)
+                az[i] -= gravity * rho0 / rhoi * reference_head_slope(zi, split_clearance, split_depth)
         elif boundary_forces:
             ax[i] = sax
             az[i] = saz

@@ -11,14 +11,32 @@ quartic, DBC walls), 3 s, signal = gauge(L/4) - gauge(3L/4):
   under a positive (hydrostatic) pressure makes the particles an elastic crystal whose shear
   stiffness adds to gravity's restoring force (test_lattice_elasticity). Fickian shifting leaves
   it unchanged; the difference form L_i (p_j - p_i) was unstable.
-* hydrostatic split (the default of every scene with a still-water level): the symmetric form applied
-  to p - rho0 g q(z), q the still-water hydrostatic head faded to 0 over 2h below z = 0, with
-  rho0 g grad q added exactly. It removes most of the background pressure that stiffens the
-  lattice: T error -9.3%, decay 18% per period. Removing the reference all the way to the surface
-  (no fade) was unstable: the surface particles' truncated kernel sums turn p - rho0 g q into a
-  force of order g eta / h that deepens troughs.
+* hydrostatic split (the default of every scene with a still-water level): the symmetric form
+  applied to p - rho0 g q(z), q a still-water hydrostatic head that is zero above the clearance
+  z = -a (the trough depth, so no surface particle carries it) and fades in over 2h below,
+  with rho0 g grad q added exactly. It removes most of the background pressure that stiffens the
+  lattice: T error -7.5%, decay 24% per period. A reference reaching up to the surface (no
+  clearance, no fade) was unstable: the surface particles' truncated kernel sums turn
+  p - rho0 g q into a force of order g q / h that deepens troughs. Without the clearance (fade
+  from z = 0) the same happens as soon as troughs reach below the fade: at a = 0.05 m, d/dx = 50
+  the period came out +12.8% with kinks in the signal.
 
-The 2% target of issue #2 stays an expected failure.
+Convergence (hydrostatic split, 3 s, error of T against linear theory):
+
+=====================  ==========  ==========  ==========  ==========
+kernel, h              a = 0.01 m  a = 0.025   a = 0.05    a = 0.05
+                       d/dx = 25   d/dx = 25   d/dx = 25   d/dx = 50
+=====================  ==========  ==========  ==========  ==========
+quartic, 1.3 dx        -7.5%       -7.5%       -5.2%       -2.9%
+Wendland C2, 1.7 dx    -4.4%       -3.1%       -2.9%       -1.4%
+=====================  ==========  ==========  ==========  ==========
+
+The error shrinks with a/dx and with the kernel
+support: the lattice is elastic for sub-particle motion, and a wider support makes it softer.
+Issue #2's 2% is met at a/dx = 5 with the support DualSPHysics uses (h = 1.2 sqrt(2) dx ~ 1.7
+dx, Wendland C2): -1.4%. At a = 0.05 m (ka = 0.157) the finite-amplitude period is longer than
+the linear one by 0.24% (Tadjbakhsh & Keller 1960, kd = pi/2), a small share of that error.
+With the default quartic at h = 1.3 dx the 2% stays an expected failure.
 """
 
 import math
@@ -85,11 +103,34 @@ def test_hydrostatic_split_removes_most_of_the_stiffness(sloshing):
     _, _, fit = sloshing
     error = fit.period / linear_period(1.0, 0.5) - 1.0
     print(f"standing wave WCSPH, split: T = {fit.period:.4f} s, error {100 * error:+.1f}%, decay/period {100 * fit.decay_per_period:.1f}%")
-    assert -0.12 < error < -0.07  # measured -9.3% (module docstring): a regression guard, not a target
-    assert fit.decay_per_period < 0.22  # measured 18%
+    assert -0.10 < error < -0.05  # measured -7.5% (module docstring): a regression guard, not a target
+    assert fit.decay_per_period < 0.28  # measured 24%
 
 
-@pytest.mark.xfail(strict=True, reason="issue #2 asks for 2%; measured -9.3% with the hydrostatic split, -23.7% without (module docstring)")
+@pytest.mark.xfail(strict=True, reason="issue #2 asks for 2%; measured -7.5% with the default quartic at h = 1.3 dx and a/dx = 0.5 (module docstring)")
 def test_period_within_two_percent_of_linear_theory(sloshing):
     _, _, fit = sloshing
     assert abs(fit.period / linear_period(1.0, 0.5) - 1.0) < 0.02
+
+
+RESOLVED = ["--set", "kernel=wendland_c2", "--set", "resolution.h_over_dx=1.7", "--set", "wave.amplitude=0.05"]
+
+
+@pytest.fixture(scope="module")
+def resolved_sloshing(tmp_path_factory):
+    """Wendland C2 at h = 1.7 dx, a = 0.05 m, at d/dx = 25 and 50: (coarse fit, fine fit)."""
+    coarse = _sloshing(tmp_path_factory, RESOLVED + ["--set", "resolution.dx=0.02"])[2]
+    fine = _sloshing(tmp_path_factory, RESOLVED + ["--set", "resolution.dx=0.01"])[2]
+    return coarse, fine
+
+
+def test_resolved_sloshing_period_converges_to_within_two_percent(resolved_sloshing):
+    """Issue #2's 2%, where the wave is resolved (a = 5 dx at d/dx = 50) by a kernel support wide
+    enough that the lattice's shear elasticity is small; the error must also fall with dx."""
+    coarse, fine = resolved_sloshing
+    t_lin = linear_period(1.0, 0.5)
+    e_coarse, e_fine = coarse.period / t_lin - 1.0, fine.period / t_lin - 1.0
+    print(f"standing wave WCSPH, Wendland C2 h = 1.7 dx, a = 0.05 m: error {100 * e_coarse:+.2f}% (d/dx = 25), {100 * e_fine:+.2f}% (d/dx = 50); decay/period {100 * coarse.decay_per_period:.1f}%, {100 * fine.decay_per_period:.1f}%")
+    assert abs(e_fine) < 0.02  # measured -1.4%
+    assert abs(e_fine) < abs(e_coarse)  # measured -2.9% at d/dx = 25
+    assert fine.decay_per_period < 0.10  # measured 5.2%

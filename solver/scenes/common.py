@@ -58,8 +58,9 @@ def common_schema(scene_name: str) -> dict:
             "delta": Field(0.1, "delta-SPH coefficient", float, ge=0.0, le=1.0),
             "boundary": Field("dbc", "dummy-particle pressure: dbc (continuity + equation of state, Crespo et al. 2007) or extrapolated from the fluid (Adami et al. 2012)", str, choices=("dbc", "extrapolated")),
             "shifting": Field(False, "Fickian particle shifting (see the shifting section)", bool),
-            "pressure_gradient": Field("hydrostatic_split", "pressure term: symmetric (p_i + p_j) form, or hydrostatic_split: the same form on p minus the still-water (z = 0) hydrostatic pressure faded out over split_depth below z = 0, whose gradient is added exactly (the background pressure makes the particle lattice shear-elastic)", str, choices=("symmetric", "hydrostatic_split")),
-            "split_depth": Field(2.0, "depth below the still-water level over which the hydrostatic_split reference fades to zero, in units of h", float, gt=0.0, le=100.0),
+            "pressure_gradient": Field("hydrostatic_split", "pressure term: symmetric (p_i + p_j) form, or hydrostatic_split: the same form on p minus a still-water hydrostatic reference that is zero above z = -split_clearance and fades in over split_depth below it, whose gradient is added exactly (the background pressure makes the particle lattice shear-elastic)", str, choices=("symmetric", "hydrostatic_split")),
+            "split_depth": Field(2.0, "depth over which the hydrostatic_split reference fades in below its clearance, in units of h", float, gt=0.0, le=100.0),
+            "split_clearance": Field(None, "depth below the still-water level above which the hydrostatic_split reference is zero: no free-surface particle may carry it, so at least the deepest trough (null: the scene's estimate, e.g. the wave amplitude)", float, ge=0.0, unit="m", nullable=True),
             "neighbour_skin": Field(0.2, "Verlet skin of the neighbour list, in units of h", float, ge=0.0, le=1.0),
         },
         "isph": {
@@ -126,6 +127,7 @@ class Scene:
     diagnostics: dict[str, Diagnostic] = field(default_factory=dict)
     motions: list = field(default_factory=list)  # PrescribedMotion of moving boundary groups
     damping: object | None = None  # a damping.DampingLayer, or None: no layer
+    trough_depth: float = 0.0  # deepest expected surface excursion below z = 0: the default wcsph.split_clearance
     attributes: dict = field(default_factory=dict)  # derived scene numbers written to the output (name -> (value, units, long_name))
 
 

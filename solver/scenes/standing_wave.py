@@ -80,6 +80,7 @@ def build(cfg) -> Scene:
         rho0=cfg.fluid.density, gravity=cfg.fluid.gravity, sound_speed=c0, depth_scale=tank.depth,
         bounds=(-3 * dx, tank.length + 3 * dx, -tank.depth - 3 * dx, 4 * tank.height),
         probes=probe_layout(cfg, (0.0, tank.length, -tank.depth, tank.height - tank.depth)),
+        trough_depth=a,
     )
 
 

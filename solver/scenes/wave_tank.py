@@ -177,6 +177,9 @@ def build(cfg) -> Scene:
         probes=probe_layout(cfg, (reach, length, -d, wall_top), generated),
         motions=[PrescribedMotion(PADDLE_GROUP, paddle)],
         damping=DampingLayer(damping_start, damping_length, cfg.damping.strength * omega),
+        # the linear trough; measured on the coarse tank (d/dx = 10, kd = 1), WCSPH height at L/2:
+        # -24.9% with H/2, -33% with H (a deeper clearance leaves more background pressure)
+        trough_depth=0.5 * height,
         diagnostics={"paddle_position": Diagnostic("paddle displacement from its mean position", "m", paddle_position)},
         attributes={
             "wave_omega": (omega, "rad s-1", "angular frequency of the paddle motion"),
