@@ -5,8 +5,8 @@ Input: the CSV of ``python -m analysis.wave_tank`` over all runs of the grid. Ou
 * ``summary``: one row per run: first-harmonic height and phase error at the gauge one wavelength
   from the paddle (``REFERENCE_GAUGE``), the largest velocity and dynamic-pressure amplitude errors
   over the probe column, the height decay per wavelength, run time and size;
-* ``figure``: three panels: height error at one wavelength against kd for each solver and
-  resolution; the u, w and dynamic-pressure amplitude profiles against linear theory for the run
+* ``figure``: three panels: height error at one wavelength against kd for each method (solver and
+  discretisation) and resolution; the u, w and dynamic-pressure amplitude profiles against linear theory for the run
   named by ``--profile-kd`` at the finest resolution; error against loop wall time (kd fixed,
   several resolutions): what accuracy a minute of computing buys.
 """
@@ -26,6 +26,17 @@ import pandas as pd  # noqa: E402
 REFERENCE_GAUGE = "eta_1.00L"
 MARKERS = {"isph": "o", "wcsph": "s"}
 COLOURS = {"isph": "tab:blue", "wcsph": "tab:red"}
+EXTRA_COLOURS = ("tab:orange", "tab:purple", "tab:green", "tab:brown")
+
+
+def styles(methods) -> dict:
+    """Marker from the solver, colour from the method: the default discretisation of a solver
+    keeps its solver colour, other methods take the next free one."""
+    out, spare = {}, iter(EXTRA_COLOURS)
+    for m in sorted(methods):
+        solver = m.split()[0]
+        out[m] = dict(marker=MARKERS.get(solver, "x"), color=COLOURS.get(m) or next(spare, "0.5"))
+    return out
 
 
 def summary(table: pd.DataFrame) -> pd.DataFrame:
@@ -40,7 +51,7 @@ def summary(table: pd.DataFrame) -> pd.DataFrame:
             return float(e.iloc[np.argmax(np.abs(e.values))]) if len(e) else np.nan
 
         rows.append(dict(
-            run=run, solver=first.solver, kd=first.kd, steepness=first.steepness, d_over_dx=first.d_over_dx,
+            run=run, solver=first.solver, method=first.method, kd=first.kd, steepness=first.steepness, d_over_dx=first.d_over_dx,
             height_error_1L=float(gauge.amplitude_error.iloc[0]) if len(gauge) else np.nan,
             phase_error_deg_1L=float(gauge.phase_error_deg.iloc[0]) if len(gauge) else np.nan,
             worst_u_error=worst("u"), worst_w_error=worst("w"), worst_dynamic_pressure_error=worst("dynamic_pressure"),
@@ -52,35 +63,36 @@ def summary(table: pd.DataFrame) -> pd.DataFrame:
 
 def figure(table: pd.DataFrame, out: Path, profile_kd: float, convergence_kd: float) -> None:
     s = summary(table)
+    style = styles(s.method.unique())
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.5))
     ax = axes[0]
-    for (solver, ddx), g in s.groupby(["solver", "d_over_dx"]):
+    for (method, ddx), g in s.groupby(["method", "d_over_dx"]):
         g = g.sort_values("kd")
-        ax.plot(g.kd, 100 * g.height_error_1L, marker=MARKERS.get(solver, "x"), color=COLOURS.get(solver), alpha=0.4 + 0.6 * (ddx / s.d_over_dx.max()), label=f"{solver.upper()}, d/dx = {ddx:g}")
+        ax.plot(g.kd, 100 * g.height_error_1L, **style[method], alpha=0.4 + 0.6 * (ddx / s.d_over_dx.max()), label=f"{method}, d/dx = {ddx:g}")
     ax.axhspan(-3, 3, color="0.9", zorder=0, label="issue #4 target (3%)")
     ax.axhline(0.0, color="k", lw=0.8)
     ax.set(xlabel="kd", ylabel="first-harmonic height error at x = L (%)", title="Wave height one wavelength from the paddle")
     ax.legend(fontsize=8)
 
     ax = axes[1]
-    finest = s[np.isclose(s.kd, profile_kd)].groupby("solver").d_over_dx.max()
-    for solver, ddx in finest.items():
-        run = s[(s.solver == solver) & np.isclose(s.kd, profile_kd) & (s.d_over_dx == ddx)].run.iloc[0]
+    finest = s[np.isclose(s.kd, profile_kd)].groupby("method").d_over_dx.max()
+    for method, ddx in finest.items():
+        run = s[(s.method == method) & np.isclose(s.kd, profile_kd) & (s.d_over_dx == ddx)].run.iloc[0]
         t = table[table.run == run]
         for q, ls in (("u", "-"), ("w", "--"), ("dynamic_pressure", ":")):
             r = t[t.quantity == q].sort_values("z")
             scale = r.amplitude_theory.max()
-            ax.plot(r.amplitude / scale, r.z, ls=ls, marker=MARKERS.get(solver), color=COLOURS.get(solver), label=f"{solver.upper()} {q}")
-            if solver == finest.index[0]:
+            ax.plot(r.amplitude / scale, r.z, ls=ls, **style[method], label=f"{method} {q}")
+            if method == finest.index[0]:
                 ax.plot(r.amplitude_theory / scale, r.z, ls=ls, color="k", lw=1.2, label=f"linear theory {q}")
     ax.set(xlabel="amplitude / largest theoretical amplitude in the column", ylabel="z (m)", title=f"Profiles one wavelength out, kd = {profile_kd:g}")
     ax.legend(fontsize=7)
 
     ax = axes[2]
     conv = s[np.isclose(s.kd, convergence_kd)]
-    for solver, g in conv.groupby("solver"):
+    for method, g in conv.groupby("method"):
         g = g.sort_values("wall_time_loop_s")
-        ax.loglog(g.wall_time_loop_s, np.abs(100 * g.height_error_1L), marker=MARKERS.get(solver), color=COLOURS.get(solver), label=solver.upper())
+        ax.loglog(g.wall_time_loop_s, np.abs(100 * g.height_error_1L), **style[method], label=method)
         for _, r in g.iterrows():
             ax.annotate(f"d/dx={r.d_over_dx:g}", (r.wall_time_loop_s, abs(100 * r.height_error_1L)), fontsize=7, textcoords="offset points", xytext=(4, 4))
     ax.set(xlabel="time-loop wall time (s)", ylabel="|height error| at x = L (%)", title=f"Error against run time, kd = {convergence_kd:g}")

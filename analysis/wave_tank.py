@@ -150,6 +150,19 @@ def decay_rows(run: WaveRun, elevation: list[dict]) -> list[dict]:
                  amplitude_stderr=np.nan, window_start=np.nan, window_end=np.nan, residual_rms=np.nan, note=note)]
 
 
+DEFAULT_KERNEL, DEFAULT_H_OVER_DX = "quartic", 1.3
+
+
+def method_label(solver: str, config: dict) -> str:
+    """The solver, with the kernel and h/dx where they differ from the defaults: runs of one
+    solver at two discretisations are two methods in the study's tables and figures."""
+    kernel = config.get("kernel", DEFAULT_KERNEL)
+    h_over_dx = float(config.get("resolution", {}).get("h_over_dx", DEFAULT_H_OVER_DX))
+    if kernel == DEFAULT_KERNEL and math.isclose(h_over_dx, DEFAULT_H_OVER_DX):
+        return solver
+    return f"{solver} {kernel} h={h_over_dx:g}dx"
+
+
 def compare(path: str | Path) -> pd.DataFrame:
     """The comparison table of one run (columns ``COLUMNS`` plus run metadata)."""
     with xr.open_dataset(path) as ds:
@@ -160,9 +173,10 @@ def compare(path: str | Path) -> pd.DataFrame:
     config = json.loads(ds.attrs["scene_json"])
     table.insert(0, "run", Path(path).stem)
     table.insert(1, "solver", ds.attrs["solver"])
-    table.insert(2, "kd", run.k * run.depth)
-    table.insert(3, "steepness", run.height * run.k / (2.0 * math.pi))
-    table.insert(4, "d_over_dx", run.depth / float(ds.attrs["dx"]))
+    table.insert(2, "method", method_label(ds.attrs["solver"], config))
+    table.insert(3, "kd", run.k * run.depth)
+    table.insert(4, "steepness", run.height * run.k / (2.0 * math.pi))
+    table.insert(5, "d_over_dx", run.depth / float(ds.attrs["dx"]))
     table["status"] = ds.attrs.get("status", "unknown")
     table["wall_time_loop_s"] = float(ds.attrs.get("wall_time_loop_s", np.nan))
     table["n_particles"] = int(ds.attrs.get("n_particles", 0))

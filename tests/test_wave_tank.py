@@ -148,13 +148,13 @@ COARSE = [
 ]
 
 
-def coarse_comparison(tmp_path_factory, solver):
+def coarse_comparison(tmp_path_factory, solver, extra=()):
     from analysis.wave_tank import compare
     from solver.cli import main
 
     out = tmp_path_factory.mktemp(f"tank_{solver}") / "run.nc"
     argv = ["run", "wave_tank", "-o", str(out), "--no-progress", "--set", f"solver={solver}"]
-    for item in COARSE:
+    for item in COARSE + list(extra):
         argv += ["--set", item]
     assert main(argv) == 0
     return compare(out)
@@ -168,6 +168,15 @@ def isph_tank(tmp_path_factory):
 @pytest.fixture(scope="module")
 def wcsph_tank(tmp_path_factory):
     return coarse_comparison(tmp_path_factory, "wcsph")
+
+
+# WCSPH at the kernel support DualSPHysics uses (h = 1.2 sqrt(2) dx): the study's wcsph_wendland
+WENDLAND = ["kernel=wendland_c2", "resolution.h_over_dx=1.7"]
+
+
+@pytest.fixture(scope="module")
+def wcsph_wendland_tank(tmp_path_factory):
+    return coarse_comparison(tmp_path_factory, "wcsph", WENDLAND)
 
 
 def first_harmonic_elevation(table):
@@ -194,17 +203,35 @@ def test_isph_velocity_under_the_gauge_follows_theory(isph_tank):
     assert (rows.phase_error_deg.abs() < 10.0).all(), rows.phase_error_deg.tolist()
 
 
-@pytest.mark.xfail(strict=True, reason="WCSPH waves lose height: -26% at x = L/2 on this coarse tank even with the hydrostatic split; see README")
+@pytest.mark.xfail(strict=True, reason="WCSPH with the default quartic at h = 1.3 dx loses height: -24.9% at x = L/2 on this coarse tank; see README")
 def test_wcsph_first_harmonic_height_within_10_percent(wcsph_tank):
     row = first_harmonic_elevation(wcsph_tank)
     assert abs(row.amplitude_error) < 0.10, row.amplitude_error
 
 
 def test_wcsph_makes_a_wave_in_phase_with_the_paddle(wcsph_tank):
-    """What WCSPH does get right on the coarse tank: a wave of the paddle's frequency at the
-    gauge, its first harmonic within 40% of linear theory (measured -26%) and within 30 degrees
-    of its phase (measured +15); the bound is there to catch a broken paddle or gauge, not to
-    validate WCSPH's accuracy (see the strict xfail above)."""
+    """What WCSPH with the default kernel gets right on the coarse tank: a wave of the paddle's
+    frequency at the gauge, its first harmonic within 40% of linear theory (measured -24.9%) and
+    within 30 degrees of its phase (measured +11.1); the bound is there to catch a broken paddle
+    or gauge, not to validate WCSPH's accuracy (see the strict xfail above)."""
     row = first_harmonic_elevation(wcsph_tank)
     assert abs(row.amplitude_error) < 0.40, row.amplitude_error
     assert abs(row.phase_error_deg) < 30.0, row.phase_error_deg
+
+
+def test_wcsph_wendland_first_harmonic_height_within_10_percent(wcsph_wendland_tank):
+    """Issue #4's 10% for WCSPH, with Wendland C2 at h = 1.7 dx (36 neighbours instead of 21):
+    measured -6.8% at x = L/2, phase +8.3 degrees. The wider support softens the particle
+    lattice's shear elasticity, which with h = 1.3 dx takes a quarter of the wave height."""
+    row = first_harmonic_elevation(wcsph_wendland_tank)
+    assert abs(row.amplitude_error) < 0.10, row.amplitude_error
+    assert abs(row.phase_error_deg) < 15.0, row.phase_error_deg
+
+
+def test_wcsph_wendland_velocity_under_the_gauge_follows_theory(wcsph_wendland_tank):
+    """u at three depths within 10% (measured -6.6% to -8.2%) and within 15 degrees (measured
+    +6.1 to +8.9: the gauge's own phase lag, +8.3, carried down the column)."""
+    rows = wcsph_wendland_tank[wcsph_wendland_tank.quantity == "u"]
+    assert len(rows) == 3
+    assert (rows.amplitude_error.abs() < 0.10).all(), rows.amplitude_error.tolist()
+    assert (rows.phase_error_deg.abs() < 15.0).all(), rows.phase_error_deg.tolist()

@@ -37,7 +37,7 @@ def test_wave_scene_of_the_grid_loads_and_gives_the_steady_window(tmp_path):
     spec.loader.exec_module(module)
     settings = yaml.safe_load((ROOT / "workflow" / "config" / "quick.yaml").read_text())["wave_tank"]
     out = tmp_path / "scene.yaml"
-    assert module.main(["--solver", "isph", "--kd", "0.6", "--depth-over-dx", "10", "--settings", yaml.safe_dump(settings), "-o", str(out)]) == 0
+    assert module.main(["--method", "isph", "--kd", "0.6", "--depth-over-dx", "10", "--settings", yaml.safe_dump(settings), "-o", str(out)]) == 0
     cfg = load_config(str(out))
     assert cfg.solver == "isph" and cfg.wave.kd == 0.6 and math.isclose(cfg.tank.depth / cfg.resolution.dx, 10.0)
     scene = build_scene(cfg)
@@ -45,3 +45,32 @@ def test_wave_scene_of_the_grid_loads_and_gives_the_steady_window(tmp_path):
     x_far = max(scene.probes.gauge_x)
     window = steady_window(x_far, omega, cfg.tank.depth, scene.attributes["paddle_ramp_duration"][0], reflection_distance=scene.attributes["tank_length"][0] - x_far, t_end=cfg.time.end)
     assert window.n_periods >= settings["window_periods"], window
+
+
+def test_wave_scene_method_sets_solver_kernel_and_support(tmp_path):
+    """A study method is the solver plus, where given, kernel and h/dx; an unknown method or key
+    stops the generator with a one-line error naming the method."""
+    import importlib.util
+
+    import pytest
+    import yaml
+
+    from solver.scenes import load_config
+
+    spec = importlib.util.spec_from_file_location("wave_scene", ROOT / "workflow" / "scripts" / "wave_scene.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    settings = yaml.safe_load((ROOT / "workflow" / "config" / "quick.yaml").read_text())["wave_tank"]
+    out = tmp_path / "scene.yaml"
+    assert module.main(["--method", "wcsph_wendland", "--kd", "1.0", "--depth-over-dx", "10", "--settings", yaml.safe_dump(settings), "-o", str(out)]) == 0
+    cfg = load_config(str(out))
+    assert (cfg.solver, cfg.kernel, cfg.resolution.h_over_dx) == ("wcsph", "wendland_c2", 1.7)
+    assert module.main(["--method", "wcsph", "--kd", "1.0", "--depth-over-dx", "10", "--settings", yaml.safe_dump(settings), "-o", str(out)]) == 0
+    cfg = load_config(str(out))
+    assert (cfg.solver, cfg.kernel, cfg.resolution.h_over_dx) == ("wcsph", "quartic", 1.3)
+    with pytest.raises(SystemExit, match="no method 'sph'"):
+        module.main(["--method", "sph", "--kd", "1.0", "--depth-over-dx", "10", "--settings", yaml.safe_dump(settings), "-o", str(tmp_path / "x.yaml")])
+    settings["methods"]["odd"] = {"solver": "wcsph", "alpha": 0.1}
+    with pytest.raises(SystemExit, match="methods.odd"):
+        module.main(["--method", "odd", "--kd", "1.0", "--depth-over-dx", "10", "--settings", yaml.safe_dump(settings), "-o", str(tmp_path / "x.yaml")])
+    assert not (tmp_path / "x.yaml").exists()

@@ -3,6 +3,12 @@
 solvers: [wcsph, isph]
 
 wave_tank:
+  methods:  # name (labels the run files) -> solver, and kernel and h/dx where not the defaults (quartic, 1.3)
+    isph: {solver: isph}
+    wcsph: {solver: wcsph}
+    # WCSPH at the support DualSPHysics uses (h = 1.2 sqrt(2) dx): its shear-elastic particle
+    # lattice is far softer than at h = 1.3 dx (see README, "WCSPH and the kernel support")
+    wcsph_wendland: {solver: wcsph, kernel: wendland_c2, h_over_dx: 1.7}
   kd: [0.6, 0.8, 1.0, 1.3, 1.6, 2.0, 2.5]  # the frequency grid, as relative depth
   depth_over_dx: [40]  # resolutions of the grid
   convergence:  # extra runs at one kd for error against run time
