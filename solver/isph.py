@@ -380,16 +380,28 @@ def laplacian_first_moment(x, z, volume, kind, start, index, kernel, h, bx, bz):
 #: to revisit, not a converged answer.
 CORNER_NARROW_SHARE = 0.3
 
+#: weight eps of the time-lagged stabilisation of the other wall rows: D G p + eps (N - D G)
+#: (p - p_prev) = source, N the narrow rows, p_prev the last step's pressure. D G is blind to
+#: odd-even modes, and next to a wall the fluid columns can drift into an arrangement where the
+#: system is nearly singular: measured on a wave tank (d/dx = 20, kd = 1), in still water at the
+#: end wall, the exact solution of the assembled system was a checkerboard of +-2.2e5 Pa (45 x
+#: hydrostatic) in the last two columns, which blew particles through the wall within a step.
+#: N penalises the mode; the lag makes the term vanish for a steady pressure, where a plain
+#: blend (1 - eps) D G + eps N, which counts the wall twice, costs 1.5% of the hydrostatic
+#: pressure at eps = 0.02 and 7% at 0.1.
+WALL_STABILISATION = 0.05
 
-def composed_row_weight(x, z, kind, surface, start, index, h):
-    """Weight of D G in each fluid row: 1 near a wall, 1 - CORNER_NARROW_SHARE near a wall and
-    the surface, 0 elsewhere (the rest of the row is the corrected narrow Laplacian)."""
+
+def composed_row_weight(x, z, kind, surface, start, index, h, wall_stabilisation=0.0):
+    """Weight of D G in each fluid row: 1 - wall_stabilisation near a wall, 1 -
+    CORNER_NARROW_SHARE near a wall and the surface, 0 elsewhere (the rest of the row is the
+    corrected narrow Laplacian)."""
     near_wall = wall_band(x, z, kind, start, index, h)
     near_surface = surface_band(x, z, kind, surface, start, index, h)
-    return np.where(near_wall, np.where(near_surface, 1.0 - CORNER_NARROW_SHARE, 1.0), 0.0)
+    return np.where(near_wall, np.where(near_surface, 1.0 - CORNER_NARROW_SHARE, 1.0 - wall_stabilisation), 0.0)
 
 
-def assemble_ppe(x, z, volume, kind, surface, surface_pressure, start, index, kernel, h, rho0, dt, div, gravity, wall_ax, wall_az, lxx, lxz, lzz, density_source=None, first_derivative_correction=True):
+def assemble_ppe(x, z, volume, kind, surface, surface_pressure, start, index, kernel, h, rho0, dt, div, gravity, wall_ax, wall_az, lxx, lxz, lzz, density_source=None, first_derivative_correction=True, previous_pressure=None):
     """The PPE matrix (CSR) and right-hand side (module docstring).
 
     * Fluid rows whose support reaches a wall: the composition D G of the divergence and the
@@ -405,6 +417,9 @@ def assemble_ppe(x, z, volume, kind, surface, surface_pressure, start, index, ke
     Without ``first_derivative_correction`` the other rows are the plain Shao & Lo Laplacian, an
     M-matrix row that cannot make the system singular (the corrected rows can, in disordered
     arrangements: the integrator falls back to the plain rows when a solve fails).
+    With ``previous_pressure`` (the last step's), the wall rows that are not also near the
+    surface carry the time-lagged stabilisation ``WALL_STABILISATION`` against D G's odd-even
+    modes.
     ``div`` is the discrete divergence of u* (walls at their own velocity); ``surface_pressure``
     the Dirichlet values of the free-surface particles; ``density_source``, if given, replaces the
     right-hand side of the rows it is finite on (the blended density-invariant source).
@@ -413,7 +428,8 @@ def assemble_ppe(x, z, volume, kind, surface, surface_pressure, start, index, ke
     fluid = kind == FLUID
     on_surface = fluid & (surface != 0)
     interior = fluid & ~on_surface
-    weight = composed_row_weight(x, z, kind, surface, start, index, h) * interior
+    eps = WALL_STABILISATION if previous_pressure is not None else 0.0
+    weight = composed_row_weight(x, z, kind, surface, start, index, h, eps) * interior
     dx_op, dz_op = divergence_operator(x, z, volume, kind, start, index, kernel, h)
     # only the rows near walls carry D G: weight the divergence's rows first, so the products
     # cost those rows alone
@@ -431,6 +447,11 @@ def assemble_ppe(x, z, volume, kind, surface, surface_pressure, start, index, ke
     if density_source is not None:
         source = np.where(np.isfinite(density_source), density_source, source)
     rhs = np.where(interior, source, 0.0) + np.where(fluid, 0.0, wall_rhs) - unknown_rows @ known
+    if eps > 0.0:
+        # the lagged half of the stabilisation: eps (N - D G) p_prev on the stabilised wall rows
+        stabilised = interior & np.isclose(weight, 1.0 - eps)
+        lagged = corrected @ previous_pressure - (dx_op @ (gx @ previous_pressure) + dz_op @ (gz @ previous_pressure))
+        rhs += np.where(stabilised, eps * lagged, 0.0)
     rhs[on_surface] = known[on_surface]
     matrix = scale_columns(unknown_rows, (~on_surface).astype(np.float64)) + sparse.diags(on_surface.astype(np.float64))
     return matrix.tocsr(), rhs

@@ -118,6 +118,39 @@ def test_ppe_matrix_equals_hand_built_and_holds_hydrostatics():
     assert np.abs(residual[pure]).max() < 1e-8 * RHO * G * 0.6
 
 
+def test_wall_stabilisation_keeps_a_steady_pressure_and_removes_the_odd_even_mode():
+    """With the last step's pressure p_prev, the wall rows solve D G p + eps (N - D G)(p - p_prev)
+    = source: a pressure that solved the unstabilised system is again the solution (the term
+    vanishes for a steady pressure). The odd-even mode it removes appeared in a 12,731-particle
+    wave tank (``isph.WALL_STABILISATION``), too large for a unit test."""
+    from scipy.sparse import linalg as splinalg
+
+    x, z, kind, start, index, h, dx = tiny_tank()
+    volume = np.full(x.shape, dx * dx)
+    surface, nx, nz = arc_free_surface(x, z, kind, start, index, h)
+    p_surface = RHO * G * 0.5 * dx * np.maximum(nz, 0.0)
+    lxx, lxz, lzz = (np.empty(x.shape) for _ in range(3))
+    renormalisation_matrices(x, z, volume, kind, start, index, QUARTIC, h, lxx, lxz, lzz)
+    dt = 0.01
+    ws = np.where(kind == FLUID, -G * dt, 0.0)
+    div = np.empty(x.shape)
+    isph.velocity_divergence(x, z, np.zeros(x.shape), ws, volume, kind, start, index, QUARTIC, h, div)
+    zeros = np.zeros(x.shape)
+    args = (x, z, volume, kind, surface, p_surface, start, index, QUARTIC, h, RHO, dt, div, G, zeros, zeros, lxx, lxz, lzz)
+    A0, b0 = isph.assemble_ppe(*args)
+    p0 = splinalg.spsolve(A0.tocsc(), b0)
+    A1, b1 = isph.assemble_ppe(*args, previous_pressure=p0)
+    assert abs(A1 - A0).max() > 1e-3 * abs(A0).max()  # the wall rows did change
+    np.testing.assert_allclose(splinalg.spsolve(A1.tocsc(), b1), p0, rtol=1e-10, atol=1e-8 * RHO * G)
+    # the stabilised rows are (1 - eps) D G + eps N: the lagged source is eps (N - D G) p_prev
+    eps = isph.WALL_STABILISATION
+    weight = isph.composed_row_weight(x, z, kind, surface, start, index, h, eps)
+    rows = (kind == FLUID) & (surface == 0) & np.isclose(weight, 1.0 - eps)
+    assert rows.sum() >= 4
+    np.testing.assert_allclose((b1 - b0)[~rows], 0.0, atol=1e-12 * np.abs(b0).max())
+    np.testing.assert_allclose((b1 - b0)[rows], ((A1 - A0) @ p0)[rows], rtol=1e-9, atol=1e-9 * np.abs(b0).max())
+
+
 def run(tmp_path, scene, *overrides, name="run.nc", expect=0):
     out = tmp_path / name
     argv = ["run", scene, "-o", str(out), "--no-progress", "--set", "solver=isph"]
