@@ -7,6 +7,18 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 
 
+def wave_scene_generator():
+    """The study's scene generator script as a module, and the quick study's wave_tank settings."""
+    import importlib.util
+
+    import yaml
+
+    spec = importlib.util.spec_from_file_location("wave_scene", ROOT / "workflow" / "scripts" / "wave_scene.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module, yaml.safe_load((ROOT / "workflow" / "config" / "quick.yaml").read_text())["wave_tank"]
+
+
 def test_snakemake_dry_run_plans_every_scene():
     # snakemake is a dependency of the project: a missing one must fail here, not skip
     exe = str(Path(sys.executable).parent / "snakemake")
@@ -24,7 +36,6 @@ def test_snakemake_dry_run_plans_every_scene():
 def test_wave_scene_of_the_grid_loads_and_gives_the_steady_window(tmp_path):
     """The study's scene generator writes a valid wave_tank scene whose simulated time gives the
     farthest gauge the configured number of whole steady periods."""
-    import importlib.util
     import math
 
     import yaml
@@ -32,10 +43,7 @@ def test_wave_scene_of_the_grid_loads_and_gives_the_steady_window(tmp_path):
     from analysis.harmonics import steady_window
     from solver.scenes import build_scene, load_config
 
-    spec = importlib.util.spec_from_file_location("wave_scene", ROOT / "workflow" / "scripts" / "wave_scene.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    settings = yaml.safe_load((ROOT / "workflow" / "config" / "quick.yaml").read_text())["wave_tank"]
+    module, settings = wave_scene_generator()
     out = tmp_path / "scene.yaml"
     assert module.main(["--method", "isph", "--kd", "0.6", "--depth-over-dx", "10", "--settings", yaml.safe_dump(settings), "-o", str(out)]) == 0
     cfg = load_config(str(out))
@@ -50,17 +58,12 @@ def test_wave_scene_of_the_grid_loads_and_gives_the_steady_window(tmp_path):
 def test_wave_scene_method_sets_solver_kernel_and_support(tmp_path):
     """A study method is the solver plus, where given, kernel and h/dx; an unknown method or key
     stops the generator with a one-line error naming the method."""
-    import importlib.util
-
     import pytest
     import yaml
 
     from solver.scenes import load_config
 
-    spec = importlib.util.spec_from_file_location("wave_scene", ROOT / "workflow" / "scripts" / "wave_scene.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    settings = yaml.safe_load((ROOT / "workflow" / "config" / "quick.yaml").read_text())["wave_tank"]
+    module, settings = wave_scene_generator()
     out = tmp_path / "scene.yaml"
     assert module.main(["--method", "wcsph_wendland", "--kd", "1.0", "--depth-over-dx", "10", "--settings", yaml.safe_dump(settings), "-o", str(out)]) == 0
     cfg = load_config(str(out))
