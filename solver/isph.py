@@ -392,13 +392,12 @@ CORNER_NARROW_SHARE = 0.3
 WALL_STABILISATION = 0.05
 
 
-def composed_row_weight(x, z, kind, surface, start, index, h, wall_stabilisation=0.0):
-    """Weight of D G in each fluid row: 1 - wall_stabilisation near a wall, 1 -
-    CORNER_NARROW_SHARE near a wall and the surface, 0 elsewhere (the rest of the row is the
-    corrected narrow Laplacian)."""
+def composed_row_weight(x, z, kind, surface, start, index, h):
+    """Weight of D G in each fluid row: 1 near a wall, 1 - CORNER_NARROW_SHARE near a wall and
+    the surface, 0 elsewhere (the rest of the row is the corrected narrow Laplacian)."""
     near_wall = wall_band(x, z, kind, start, index, h)
     near_surface = surface_band(x, z, kind, surface, start, index, h)
-    return np.where(near_wall, np.where(near_surface, 1.0 - CORNER_NARROW_SHARE, 1.0 - wall_stabilisation), 0.0)
+    return np.where(near_wall, np.where(near_surface, 1.0 - CORNER_NARROW_SHARE, 1.0), 0.0)
 
 
 def assemble_ppe(x, z, volume, kind, surface, surface_pressure, start, index, kernel, h, rho0, dt, div, gravity, wall_ax, wall_az, lxx, lxz, lzz, density_source=None, first_derivative_correction=True, previous_pressure=None):
@@ -428,8 +427,10 @@ def assemble_ppe(x, z, volume, kind, surface, surface_pressure, start, index, ke
     fluid = kind == FLUID
     on_surface = fluid & (surface != 0)
     interior = fluid & ~on_surface
+    weight = composed_row_weight(x, z, kind, surface, start, index, h) * interior
     eps = WALL_STABILISATION if previous_pressure is not None else 0.0
-    weight = composed_row_weight(x, z, kind, surface, start, index, h, eps) * interior
+    stabilised = weight == 1.0  # the pure D G rows
+    weight = weight - eps * stabilised
     dx_op, dz_op = divergence_operator(x, z, volume, kind, start, index, kernel, h)
     # only the rows near walls carry D G: weight the divergence's rows first, so the products
     # cost those rows alone
@@ -449,7 +450,6 @@ def assemble_ppe(x, z, volume, kind, surface, surface_pressure, start, index, ke
     rhs = np.where(interior, source, 0.0) + np.where(fluid, 0.0, wall_rhs) - unknown_rows @ known
     if eps > 0.0:
         # the lagged half of the stabilisation: eps (N - D G) p_prev on the stabilised wall rows
-        stabilised = interior & np.isclose(weight, 1.0 - eps)
         lagged = corrected @ previous_pressure - (dx_op @ (gx @ previous_pressure) + dz_op @ (gz @ previous_pressure))
         rhs += np.where(stabilised, eps * lagged, 0.0)
     rhs[on_surface] = known[on_surface]

@@ -142,10 +142,9 @@ def test_wall_stabilisation_keeps_a_steady_pressure_and_removes_the_odd_even_mod
     A1, b1 = isph.assemble_ppe(*args, previous_pressure=p0)
     assert abs(A1 - A0).max() > 1e-3 * abs(A0).max()  # the wall rows did change
     np.testing.assert_allclose(splinalg.spsolve(A1.tocsc(), b1), p0, rtol=1e-10, atol=1e-8 * RHO * G)
-    # the stabilised rows are (1 - eps) D G + eps N: the lagged source is eps (N - D G) p_prev
-    eps = isph.WALL_STABILISATION
-    weight = isph.composed_row_weight(x, z, kind, surface, start, index, h, eps)
-    rows = (kind == FLUID) & (surface == 0) & np.isclose(weight, 1.0 - eps)
+    # the stabilised rows are the pure D G rows: (1 - eps) D G + eps N, with eps (N - D G) p_prev as source
+    weight = isph.composed_row_weight(x, z, kind, surface, start, index, h)
+    rows = (kind == FLUID) & (surface == 0) & (weight == 1.0)
     assert rows.sum() >= 4
     np.testing.assert_allclose((b1 - b0)[~rows], 0.0, atol=1e-12 * np.abs(b0).max())
     np.testing.assert_allclose((b1 - b0)[rows], ((A1 - A0) @ p0)[rows], rtol=1e-9, atol=1e-9 * np.abs(b0).max())
