@@ -7,7 +7,6 @@ check (output written, status "failed: ..."), 130 interrupted (output written).
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 from pathlib import Path
 
@@ -91,13 +90,14 @@ def _cmd_run(args) -> int:
     if args.threads is not None:
         numba.set_num_threads(min(args.threads, numba.config.NUMBA_NUM_THREADS))
     from .output import RunWriter
-    from .timeloop import Progress, run
+    from .timeloop import Progress, force_series, run
 
     from .integrators import INTEGRATORS
 
     integrator_class = INTEGRATORS[cfg.solver]
     series = {name: (d.long_name, d.units) for name, d in scene.diagnostics.items()}
     series.update(integrator_class.series)
+    series.update(force_series(scene))
     show = sys.stderr.isatty() if args.progress is None else args.progress
     command = " ".join(["python -m solver", *sys.argv[1:]])
     from . import checkpoint

@@ -1,7 +1,8 @@
-"""Artificial damping layer: relax fluid velocities towards zero at the far end of a wave tank.
+"""Artificial damping layer: relax fluid velocities towards zero at an end of a wave tank.
 
-Over a step dt, fluid particles at x > x_start have their velocity multiplied by
-exp(-rate(x) dt), rate(x) = max_rate xi^2, xi = min((x - x_start) / length, 1). The quadratic
+Over a step dt, fluid particles beyond x_start (x > x_start for a layer at the far end,
+``side = +1``; x < x_start at the near end, ``side = -1``) have their velocity multiplied by
+exp(-rate(x) dt), rate(x) = max_rate xi^2, xi = min(side (x - x_start) / length, 1). The quadratic
 ramp from zero keeps the change of impedance gradual, so the layer absorbs rather than reflects;
 the exponential form keeps the factor in (0, 1] for any rate and time step (the linear form
 1 - rate dt used by DualSPHysics turns negative if rate dt > 1).
@@ -18,11 +19,12 @@ from .particles import FLUID
 
 
 @numba.njit(cache=True, parallel=True)
-def damp_velocities(x, u, w, kind, x_start, length, max_rate, dt):
+def damp_velocities(x, u, w, kind, x_start, length, max_rate, dt, side):
     for i in numba.prange(x.shape[0]):
-        if kind[i] != FLUID or x[i] <= x_start:
+        into = side * (x[i] - x_start)
+        if kind[i] != FLUID or into <= 0.0:
             continue
-        xi = min((x[i] - x_start) / length, 1.0)
+        xi = min(into / length, 1.0)
         factor = math.exp(-max_rate * xi * xi * dt)
         u[i] *= factor
         w[i] *= factor
@@ -33,6 +35,18 @@ class DampingLayer:
     x_start: float  # m, where the ramp begins
     length: float  # m, over which the rate ramps up to max_rate
     max_rate: float  # 1/s
+    side: int = 1  # +1: the layer lies at x > x_start (far end); -1: at x < x_start (near end)
 
     def apply(self, particles, dt: float) -> None:
-        damp_velocities(particles.x, particles.u, particles.w, particles.kind, self.x_start, self.length, self.max_rate, dt)
+        damp_velocities(particles.x, particles.u, particles.w, particles.kind, self.x_start, self.length, self.max_rate, dt, float(self.side))
+
+
+@dataclass(frozen=True)
+class DampingLayers:
+    """Several layers (a section radiating to both ends of its tank)."""
+
+    layers: tuple[DampingLayer, ...]
+
+    def apply(self, particles, dt: float) -> None:
+        for layer in self.layers:
+            layer.apply(particles, dt)

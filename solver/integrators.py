@@ -23,6 +23,23 @@ from .renormalisation import renormalisation_matrices
 from .shifting import apply_shift, shifting_displacements
 
 
+def step_to(dt: float, t: float, t_end: float) -> float:
+    """The step to take from t towards t_end (the next sample time) with stable step ``dt``.
+
+    Within two steps of t_end the remainder is split in two equal steps, so that no step is shorter
+    than dt / 2. A sliver step (t_end - t << dt) is harmless for WCSPH but not for ISPH, whose
+    projection pressure scales as 1 / dt: on a swaying section (T/dx = 5, CFL 0.1) a 4e-6 s sliver
+    before a sample made pressures and accelerations spike and the time step collapse at
+    t = 1.78 s; without slivers the same run completes.
+    """
+    remaining = t_end - t
+    if remaining <= dt:
+        return remaining
+    if remaining < 2.0 * dt:
+        return 0.5 * remaining
+    return dt
+
+
 class WcsphIntegrator:
     """Symplectic predictor-corrector WCSPH, two rate evaluations per step."""
 
@@ -90,6 +107,10 @@ class WcsphIntegrator:
             self.ax, self.az, self.drho, self.mu_max,
         )
 
+    def force_pressure(self) -> np.ndarray:
+        """The pressure the pair term acts on (for body forces: see ``solver.body_force``)."""
+        return self.pair_pressure if self.split_depth > 0.0 else self.particles.p
+
     def time_step(self) -> float:
         p = self.particles
         return self.cfl * min(wcsph.time_step_limits(self.ax, self.az, self.mu_max, p.kind, p.rho, self.rho0, self.h, self.c0, self.nu))
@@ -99,7 +120,7 @@ class WcsphIntegrator:
         if nl.stale(p, self._half_move):
             nl.build(p)
         self._rates(t)
-        dt = min(self.time_step(), t_end - t)
+        dt = step_to(self.time_step(), t, t_end)
         half_move = 0.5 * dt * wcsph.max_speed(p.u, p.w)
         if nl.stale(p, half_move):
             nl.build(p)  # rare: this step moves faster than the last one predicted
@@ -179,6 +200,9 @@ class IsphIntegrator:
         self._amg_pid = None  # particle identities in the order the AMG hierarchy was built for
         self._amg_age = 0
         self._amg_iterations = None
+
+    def force_pressure(self) -> np.ndarray:
+        return self.particles.p
 
     def time_step(self) -> float:
         p = self.particles
@@ -295,7 +319,7 @@ class IsphIntegrator:
         p, nl = self.particles, self.neighbours
         if nl.stale(p, self._last_move):
             nl.build(p)
-        dt = min(self.time_step(), t_end - t)
+        dt = step_to(self.time_step(), t, t_end)
         volume = p.mass / p.rho
         self.detect_free_surface(volume)
         self.stats["free_surface_particles"] = int(self.surface.sum())

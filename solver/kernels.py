@@ -81,3 +81,16 @@ def kernel_id(name: str) -> int:
         return KERNEL_IDS[name]
     except KeyError:
         raise ValueError(f"unknown kernel {name!r}; allowed: {', '.join(KERNEL_IDS)}") from None
+
+
+def lattice_gradient_moment(kind: int, h_over_dx: float) -> float:
+    """-sum_j dx^2 F(r_j) x_j^2 over a square lattice of spacing dx (j != 0): the discrete value
+    of the kernel-gradient moment whose continuous value is 1 (0.9775 for the quartic at
+    h = 1.3 dx, 0.9938 for Wendland C2 at 1.7 dx). A plain SPH gradient of a linear field, and
+    the pair force a uniform pressure exerts on a wall, come out short by this factor."""
+    reach = int(math.ceil(SUPPORT * h_over_dx))
+    offsets = np.arange(-reach, reach + 1, dtype=np.float64)
+    x, z = np.meshgrid(offsets, offsets, indexing="ij")
+    r = np.hypot(x, z).ravel()
+    inside = (r > 0.0) & (r < SUPPORT * h_over_dx)
+    return float(-np.sum(kernel_gradient_factors(kind, r[inside], h_over_dx) * x.ravel()[inside] ** 2))

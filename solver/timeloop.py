@@ -10,6 +10,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import HealthError
+from .body_force import group_force
 from .integrators import make_integrator
 from .kernels import kernel_id
 from .particles import FLUID, ParticleSet
@@ -59,6 +60,15 @@ class Progress:
         self.stream.write("\n")
 
 
+def force_series_name(body: str) -> str:
+    return f"force_x_{body}"
+
+
+def force_series(scene) -> dict[str, tuple[str, str]]:
+    """Series metadata (long_name, units) of the body forces a scene records."""
+    return {force_series_name(b): (f"horizontal hydrodynamic force on the {b} per metre of span (pair-pressure reaction, solver.body_force)", "N m-1") for b in scene.force_groups}
+
+
 class Sampler:
     """Probe values and diagnostics of the current state."""
 
@@ -84,6 +94,10 @@ class Sampler:
         ke = 0.5 * float(np.sum(p.mass[fluid] * (p.u[fluid] ** 2 + p.w[fluid] ** 2)))
         series = {name: d.compute(p) for name, d in self.scene.diagnostics.items()}
         series.update({name: float(self.integrator.stats[name]) for name in self.integrator.series})
+        if self.scene.force_groups:
+            pressure = self.integrator.force_pressure()
+            for body, group in self.scene.force_groups.items():
+                series[force_series_name(body)] = group_force(p, group, pressure, self.nl.start, self.nl.index, self.kernel, self.h, self.scene.config.resolution.h_over_dx)[0]
         return ke, elevation, pressure, uw[0], uw[1], series
 
 

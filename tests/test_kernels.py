@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from scipy import integrate
 
-from solver.kernels import QUARTIC, WENDLAND_C2, kernel_gradient_factors, kernel_values
+from solver.kernels import QUARTIC, WENDLAND_C2, kernel_gradient_factors, kernel_values, lattice_gradient_moment
 from solver.neighbours import cell_sort, neighbour_list
 from solver.particles import BOUNDARY, FLUID
 from solver.renormalisation import renormalisation_matrices
@@ -73,6 +73,7 @@ def test_plain_gradient_error_is_the_lattice_second_moment():
     np.testing.assert_allclose(g, moment * np.array([1.0, 2.0]), rtol=1e-12)
     assert moment == pytest.approx(0.97750, abs=5e-5)
     assert np.all(np.abs(g / [1.0, 2.0] - 1.0) < 0.025)
+    assert lattice_gradient_moment(QUARTIC, H_OVER_DX) == pytest.approx(moment, rel=1e-12)
 
 
 def test_renormalised_gradient_exact_for_linear_fields():

@@ -1,7 +1,6 @@
 """Fickian shifting: direction, free-surface treatment, cap, and what it leaves alone."""
 
 import numpy as np
-import pytest
 
 from solver.free_surface import arc_free_surface
 from solver.kernels import QUARTIC

@@ -68,16 +68,23 @@ def test_damping_factor_ramps_quadratically_from_zero():
     x = np.array([0.5, 1.0, 1.5, 2.0, 3.0])
     u, w = np.ones(5), -np.ones(5)
     kind = np.array([FLUID, FLUID, FLUID, FLUID, BOUNDARY], dtype=np.int8)
-    damp_velocities(x, u, w, kind, 1.0, 1.0, 2.0, 0.1)
+    damp_velocities(x, u, w, kind, 1.0, 1.0, 2.0, 0.1, 1.0)
     expected = np.exp(-2.0 * np.array([0.0, 0.0, 0.25, 1.0]) * 0.1)
     np.testing.assert_allclose(u[:4], expected, rtol=1e-14)
     np.testing.assert_allclose(w[:4], -expected, rtol=1e-14)
     assert u[4] == 1.0  # boundary particles keep the velocity their motion gives them
 
 
+def test_near_end_layer_mirrors_the_far_end_one():
+    x = np.array([-0.5, -1.0, -1.5, -2.0])
+    u, w = np.ones(4), np.ones(4)
+    damp_velocities(x, u, w, np.zeros(4, dtype=np.int8), -1.0, 1.0, 2.0, 0.1, -1.0)
+    np.testing.assert_allclose(u, np.exp(-2.0 * np.array([0.0, 0.0, 0.25, 1.0]) * 0.1), rtol=1e-14)
+
+
 def test_damping_factor_stays_in_zero_one_for_any_step():
     x, u, w = np.array([5.0]), np.array([1.0]), np.array([1.0])
-    damp_velocities(x, u, w, np.zeros(1, dtype=np.int8), 0.0, 1.0, 1e3, 10.0)
+    damp_velocities(x, u, w, np.zeros(1, dtype=np.int8), 0.0, 1.0, 1e3, 10.0, 1.0)
     assert 0.0 <= u[0] <= 1.0
 
 
@@ -235,3 +242,19 @@ def test_wcsph_wendland_velocity_under_the_gauge_follows_theory(wcsph_wendland_t
     assert len(rows) == 3
     assert (rows.amplitude_error.abs() < 0.10).all(), rows.amplitude_error.tolist()
     assert (rows.phase_error_deg.abs() < 15.0).all(), rows.phase_error_deg.tolist()
+
+
+def test_steps_before_a_sample_are_never_slivers():
+    """solver.integrators.step_to: no step shorter than dt / 2 on the way to a sample time (an
+    ISPH sliver step made the projection pressure spike; see its docstring), and the sample time is hit."""
+    from solver.integrators import step_to
+
+    dt = 1.0
+    for remaining in (0.3, 1.0, 1.0001, 1.5, 1.9999, 2.0, 2.0001, 7.3):
+        t, steps = 0.0, []
+        while remaining - t > 1e-12:
+            steps.append(step_to(dt, t, remaining))
+            t += steps[-1]
+        assert t == pytest.approx(remaining, abs=1e-12)
+        assert min(steps) >= min(0.5 * dt, remaining) - 1e-12
+        assert max(steps) <= dt

@@ -3,9 +3,9 @@
 from pathlib import Path
 
 from ..config import ConfigError, Section, commented_yaml, defaults, parse_override, read_yaml, set_dotted, validate
-from . import dam_break, standing_wave, still_water, wave_tank
+from . import dam_break, standing_wave, still_water, sway_section, wave_tank
 
-SCENES = {m.NAME: m for m in (still_water, standing_wave, dam_break, wave_tank)}
+SCENES = {m.NAME: m for m in (still_water, standing_wave, dam_break, wave_tank, sway_section)}
 
 
 def scene_module(name: str):

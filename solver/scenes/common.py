@@ -127,6 +127,7 @@ class Scene:
     diagnostics: dict[str, Diagnostic] = field(default_factory=dict)
     motions: list = field(default_factory=list)  # PrescribedMotion of moving boundary groups
     damping: object | None = None  # a damping.DampingLayer, or None: no layer
+    force_groups: dict = field(default_factory=dict)  # body name -> boundary group whose hydrodynamic force is recorded (none: no force computed)
     trough_depth: float = 0.0  # deepest expected surface excursion below z = 0: the default wcsph.split_clearance
     attributes: dict = field(default_factory=dict)  # derived scene numbers written to the output (name -> (value, units, long_name))
 

@@ -1,0 +1,150 @@
+"""sway_section: layout of the forced section, the body force it records, and bad input."""
+
+import numpy as np
+import pytest
+
+from solver import wcsph
+from solver.body_force import group_force
+from solver.config import ConfigError
+from solver.kernels import kernel_id
+from solver.neighbours import VerletList
+from solver.particles import BOUNDARY, FLUID
+from solver.scenes import build_scene, load_config
+from solver.scenes.sway_section import LAYERS, SECTION_GROUP
+
+
+@pytest.fixture(scope="module")
+def section_scene():
+    return build_scene(load_config("sway_section"))
+
+
+def test_section_is_three_layers_inside_its_wetted_faces(section_scene):
+    sc = section_scene
+    p, dx = sc.particles, sc.dx
+    half_beam, draft = 0.5 * sc.config.section.beam, sc.config.section.draft
+    body = p.group == SECTION_GROUP
+    assert np.all(p.kind[body] == BOUNDARY)
+    inside = np.abs(p.x[body]) < half_beam
+    assert inside.all() and np.all(p.z[body] > -draft)
+    # distance of each body particle from the nearest wetted face: layers at dx/2, 3dx/2, 5dx/2
+    depth_in = np.minimum(half_beam - np.abs(p.x[body]), p.z[body] + draft)
+    np.testing.assert_allclose(np.unique(np.round(depth_in / dx - 0.5, 9)), np.arange(LAYERS))
+    fluid = p.kind == FLUID
+    assert not np.any(fluid & (np.abs(p.x) < half_beam) & (p.z > -draft))
+    # the fluid touches the faces on the lattice: the nearest fluid column is dx/2 outside
+    beside = fluid & (p.z > -draft)
+    assert np.min(np.abs(p.x[beside])) == pytest.approx(half_beam + 0.5 * dx)
+
+
+def test_scene_builds_what_a_radiation_problem_needs_and_nothing_else(section_scene):
+    sc = section_scene
+    assert [m.group for m in sc.motions] == [SECTION_GROUP]  # no paddle
+    assert sc.force_groups == {"section": SECTION_GROUP}
+    sides = sorted(layer.side for layer in sc.damping.layers)
+    assert sides == [-1, 1]  # radiated waves are absorbed at both ends
+    x_gauges = sc.probes.gauge_x
+    assert np.allclose(x_gauges[0], -x_gauges[1])
+    x, _ = sc.motions[0].path.displacement(100.0)
+    assert abs(x) <= sc.config.motion.amplitude + 1e-15
+
+
+def test_other_scenes_record_no_body_force():
+    for name in ("still_water", "standing_wave", "dam_break", "wave_tank"):
+        assert build_scene(load_config(name)).force_groups == {}
+
+
+@pytest.mark.parametrize("kernel, h_over_dx", [("quartic", 1.3), ("wendland_c2", 1.7)])
+@pytest.mark.parametrize("dx", [0.02, 0.01])
+def test_body_force_is_the_hydrostatic_thrust_on_a_wall(kernel, h_over_dx, dx):
+    """rho g d^2 / 2 on the end wall of the still-water tank at its initial hydrostatic state.
+
+    Without the lattice-moment normalisation the pair sum is 2.24% (quartic, h = 1.3 dx) and
+    0.61% (Wendland C2, 1.7 dx) short at any dx; with it, 0.02% at d/dx = 25 and 0.005% at 50.
+    The 0.1% allows for the surface row, where the kernel support is cut."""
+    sc = build_scene(load_config("still_water", [f"resolution.dx={dx}", f"kernel={kernel}", f"resolution.h_over_dx={h_over_dx}"]))
+    p = sc.particles
+    wcsph.equation_of_state(p.rho, sc.rho0, sc.sound_speed, p.p)
+    right_wall = (p.kind == BOUNDARY) & (p.x > p.x[p.kind == FLUID].max())
+    p.group[right_wall] = 7
+    nl = VerletList(sc.h, 0.0)
+    nl.build(p)
+    fx, _ = group_force(p, 7, p.p, nl.start, nl.index, kernel_id(kernel), sc.h, h_over_dx)
+    depth = sc.config.tank.depth
+    assert fx == pytest.approx(0.5 * sc.rho0 * sc.gravity * depth**2, rel=1e-3)
+
+
+@pytest.mark.parametrize("overrides, field", [
+    (["section.beam=0.205"], "section.beam"),
+    (["section.draft=0.48"], "section.draft"),
+    (["motion.period=1.0"], "motion.omega_prime"),
+    (["motion.amplitude=0.15"], "motion.amplitude"),
+    (["motion.amplitude=0.06"], "section.freeboard"),
+    (["stations.gauges_wavelengths=[1.5]"], "stations.gauges_wavelengths[0]"),
+    (["motion.omega_prime=6.0"], "motion.omega_prime"),
+])
+def test_impossible_sections_are_refused_naming_the_field(overrides, field):
+    with pytest.raises(ConfigError) as err:
+        build_scene(load_config("sway_section", overrides))
+    assert err.value.field == field
+
+
+# --- a coarse forced-sway run against potential flow --------------------------------------------
+
+def _sway_run(tmp_path_factory, method):
+    """The quick study's run at omega' = 1, a/T = 0.1, T/dx = 5 (scene from the study's generator)."""
+    import yaml
+
+    from analysis.radiation import compare_sway
+    from solver.cli import main
+    from test_workflow import scene_generator
+
+    module, settings = scene_generator("sway_scene", "sway")
+    folder = tmp_path_factory.mktemp(f"sway_{method}")
+    scene = folder / "scene.yaml"
+    assert module.main(["--method", method, "--omega-prime", "1.0", "--amplitude-over-draft", "0.1", "--draft-over-dx", "5", "--settings", yaml.safe_dump(settings), "-o", str(scene)]) == 0
+    out = folder / "run.nc"
+    assert main(["run", str(scene), "-o", str(out), "--no-progress"]) == 0
+    return compare_sway(out).iloc[0]
+
+
+@pytest.fixture(scope="module")
+def isph_sway(tmp_path_factory):
+    return _sway_run(tmp_path_factory, "isph")
+
+
+@pytest.fixture(scope="module")
+def wcsph_sway(tmp_path_factory):
+    return _sway_run(tmp_path_factory, "wcsph")
+
+
+def test_isph_sway_force_and_damping_match_potential_flow(isph_sway):
+    """ISPH at CFL 0.1 (the study's ISPH sway method), measured: force amplitude -0.3%, phase
+    -0.75 deg, b22 -0.1%. At omega' = 1 the added mass is only 17% of the force (a22' = 0.145
+    against b22' = 0.860), so one degree of force phase moves a22' by 0.015 (10%): a22 is not
+    tested here. 5% and 5 deg leave room for a T/dx = 5 section (the kernel support is half
+    the draft). Before the sliver-step fix (solver.integrators.step_to) this run failed with a
+    collapsed time step at t = 1.78 s."""
+    r = isph_sway
+    assert r.status == "ok"
+    assert abs(r.force_amplitude_error) < 0.05
+    assert abs(r.force_phase_error_deg) < 5.0
+    assert abs(r.b22_error) < 0.05
+
+
+def test_isph_radiates_the_potential_flow_wave(isph_sway):
+    """|eta|/a at the gauges half a wavelength out: measured +4.3% (wave height 2.6 cm = 1.3 dx)."""
+    assert abs(isph_sway.radiated_error) < 0.10
+
+
+def test_wcsph_sway_force_is_within_its_coarse_resolution_error(wcsph_sway):
+    """WCSPH (quartic, h = 1.3 dx), measured: force amplitude -11%, phase +4.9 deg at T/dx = 5;
+    at T/dx = 10 -3.9% and +5.4 deg (README). 15% and 10 deg guard that coarse result."""
+    r = wcsph_sway
+    assert r.status == "ok"
+    assert abs(r.force_amplitude_error) < 0.15
+    assert abs(r.force_phase_error_deg) < 10.0
+
+
+@pytest.mark.xfail(strict=True, reason="WCSPH quartic h = 1.3 dx: radiated wave -39% at T/dx = 5 (-36% at 10), against ISPH's +4.3%")
+def test_wcsph_radiates_the_potential_flow_wave(wcsph_sway):
+    assert abs(wcsph_sway.radiated_error) < 0.10
