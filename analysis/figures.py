@@ -5,7 +5,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
 import sys
 from pathlib import Path
 
@@ -15,6 +14,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import xarray as xr  # noqa: E402
+
+from analysis.outputs import save_figure, write_csv  # noqa: E402
 
 
 STYLE = {"wcsph": dict(color="tab:blue"), "isph": dict(color="tab:red")}
@@ -66,10 +67,7 @@ def foundation(still: list[Path], slosh: list[Path], dam: list[Path], out: Path)
     axes[2].set(xlabel=r"$t\sqrt{2g/a}$", ylabel="front / a", title="dam_break")
     axes[2].legend(fontsize=8)
     fig.tight_layout()
-    tmp = out.with_name(f".{out.name}.tmp-{os.getpid()}.png")
-    fig.savefig(tmp, dpi=120)
-    plt.close(fig)
-    os.replace(tmp, out)
+    save_figure(fig, out)
 
 
 def accuracy_table(still: list[Path], slosh: list[Path], out: Path) -> None:
@@ -95,9 +93,7 @@ def accuracy_table(still: list[Path], slosh: list[Path], out: Path) -> None:
             common = dict(scene="standing_wave", solver=_solver(ds), reference="omega^2 = g k tanh(kd)", wall_time_s=ds.attrs["wall_time_loop_s"], n_particles=int(ds.attrs["n_particles"]), steps=int(ds.attrs["n_steps"]))
             rows.append(dict(quantity="period / linear - 1", value=fit.period / period - 1, **common))
             rows.append(dict(quantity="amplitude decay per period", value=fit.decay_per_period, **common))
-    tmp = out.with_name(f".{out.name}.tmp-{os.getpid()}")
-    pd.DataFrame(rows).to_csv(tmp, index=False, float_format="%.6g")
-    os.replace(tmp, out)
+    write_csv(pd.DataFrame(rows), out)
 
 
 def main(argv=None) -> int:

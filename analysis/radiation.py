@@ -35,12 +35,15 @@ The corner at (b, -T) makes the velocity singular, so the coefficients converge 
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import dataclass
 
 import numpy as np
+import pandas as pd
 
-from .harmonics import fit_harmonics
+from .harmonics import fit_harmonics, steady_window
+from .outputs import table_command
 from .wavemaker import evanescent_wavenumbers, wavenumber
 
 G = 9.81
@@ -56,6 +59,18 @@ class SwayCoefficients:
     damping: float
     damping_from_energy_flux: float
     radiated_amplitude: complex  # far-field complex wave amplitude per unit sway velocity (s)
+    wavenumbers: np.ndarray  # k, then the evanescent k_m (rad/m)
+    modal_amplitudes: np.ndarray  # A_m of the exterior expansion per unit sway velocity (m)
+    surface_values: np.ndarray  # Z_m(0)
+
+    def elevation(self, distance: float, g: float = G) -> complex:
+        """Complex elevation per unit sway velocity at ``distance`` (m) outside a side, evanescent
+        modes included: eta = (i omega / g) phi(z = 0) for the time factor exp(-i omega t)
+        (dynamic condition g eta = -dPhi/dt). Its modulus times a omega is the wave amplitude of
+        a sway of amplitude a."""
+        k = self.wavenumbers
+        decay = np.concatenate(([np.exp(1j * k[0] * distance)], np.exp(-k[1:] * distance)))
+        return complex(1j * self.omega / g * np.sum(self.modal_amplitudes * self.surface_values * decay))
 
 
 def rectangle_sway_coefficients(omega: float, beam: float, draft: float, depth: float, *, rho: float = 1000.0, g: float = G, modes: int = DEFAULT_MODES) -> SwayCoefficients:
@@ -121,9 +136,10 @@ def rectangle_sway_coefficients(omega: float, beam: float, draft: float, depth: 
     added_mass = -2.0 * rho * q.real
     damping = -2.0 * rho * omega * q.imag
     damping_flux = 2.0 * rho * omega * k * abs(amplitudes[0]) ** 2 * norm[0]
-    # far-field elevation per unit sway velocity: eta = (1/g) dPhi/dt at z = 0 -> -i omega A_0 / g
-    radiated = complex(-1j * omega * amplitudes[0] / g)
-    return SwayCoefficients(float(omega), added_mass, damping, damping_flux, radiated)
+    # far-field elevation per unit sway velocity: g eta = -dPhi/dt at z = 0 -> i omega A_0 / g
+    radiated = complex(1j * omega * amplitudes[0] / g)
+    surface = np.concatenate(([1.0], np.cos(mu * h)))
+    return SwayCoefficients(float(omega), added_mass, damping, damping_flux, radiated, np.concatenate(([k], mu)), amplitudes, surface)
 
 
 def _sinh_over_cosh(a: float, c: float) -> float:
@@ -158,3 +174,100 @@ def nondimensional(omega, added_mass, damping, beam: float, area: float, rho: fl
 def dimensional_omega(omega_prime, beam: float, g: float = G):
     """omega (rad/s) from Vugts' omega' = omega sqrt(B / (2 g))."""
     return np.asarray(omega_prime) / math.sqrt(beam / (2.0 * g))
+
+
+# --- per-run comparison of a sway_section run ----------------------------------------------------
+
+#: one row per run; the coefficient pairs are non-dimensional (Vugts), the errors relative
+SWAY_COLUMNS = [
+    "omega", "omega_prime", "amplitude", "amplitude_over_draft", "beam", "draft", "depth", "a22_prime", "a22_prime_theory", "a22_error",
+    "b22_prime", "b22_prime_theory", "b22_error", "radiated_amplitude_ratio", "radiated_amplitude_ratio_theory",
+    "radiated_error", "force_amplitude_error", "force_phase_error_deg", "force_window_start", "force_window_end", "force_residual_rms", "force_first_harmonic", "note",
+]
+
+
+def compare_sway(path) -> pd.DataFrame:
+    """Added mass, damping and radiated wave amplitude of one ``sway_section`` run against the
+    rectangle's potential flow at the run's own frequency, beam, draft and depth.
+
+    The force is fitted over whole periods from one period after the ramp to the return of the
+    radiated front from an end wall (``analysis.harmonics.steady_window`` with the section side as
+    the source: conservative, as if the damping layers reflected everything). The radiated wave
+    amplitude ratio |eta| / a is the mean of the two sides' gauges nearest to the section, each over
+    its own window; theory: the linear elevation at the gauge, evanescent modes included.
+    """
+    from pathlib import Path
+
+    import xarray as xr
+
+    with xr.open_dataset(path) as ds:
+        ds.load()
+    if ds.attrs.get("scene") != "sway_section":
+        raise ValueError(f"{path}: not a sway_section run (scene = {ds.attrs.get('scene')!r})")
+    omega, amplitude = float(ds["sway_omega"]), float(ds["sway_amplitude"])
+    beam, draft, depth = float(ds["section_beam"]), float(ds["section_draft"]), float(ds["tank_depth"])
+    rho, g = float(ds["density"]), float(ds["gravity"])
+    ramp, half_length = float(ds["sway_ramp_duration"]), float(ds["tank_half_length"])
+    t = ds["time"].values
+    t_end = float(t[-1])
+    to_wall = half_length - 0.5 * beam
+    note = []
+    window = steady_window(0.0, omega, depth, ramp, reflection_distance=to_wall, t_end=t_end, g=g)
+    a22, b22, fit = sway_coefficients_from_force(t, ds["force_x_section"].values, amplitude, omega, window)
+    theory = rectangle_sway_coefficients(omega, beam, draft, depth, rho=rho, g=g)
+    area = beam * draft
+    omega_prime, a_prime, b_prime = nondimensional(omega, a22, b22, beam, area, rho, g)
+    _, a_theory, b_theory = nondimensional(omega, theory.added_mass, theory.damping, beam, area, rho, g)
+
+    ratios, ratios_theory = [], []
+    names = [str(n) for n in ds["gauge_name"].values]
+    x_gauges = {name: abs(float(x)) - 0.5 * beam for name, x in zip(names, ds["gauge_x"].values)} if "gauge_x" in ds else {}
+    if names and not x_gauges:
+        note.append("no gauge positions in the file")
+    nearest = sorted(x_gauges.items(), key=lambda item: item[1])[:2]
+    for name, distance in nearest:
+        try:
+            w = steady_window(distance, omega, depth, ramp, reflection_distance=to_wall - distance, t_end=t_end, g=g)
+        except ValueError as exc:
+            note.append(f"{name}: {exc}")
+            continue
+        gauge = fit_harmonics(t, ds["elevation"].sel(gauge=names.index(name)).values, omega, 3, w)
+        ratios.append(gauge.amplitude[0] / amplitude)
+        ratios_theory.append(abs(theory.elevation(distance, g)) * omega)
+    ratio = float(np.mean(ratios)) if ratios else float("nan")
+    ratio_theory = float(np.mean(ratios_theory)) if ratios else abs(theory.radiated_amplitude) * omega
+
+    # the first force harmonic as a phasor (the harmonics module's convention: F1 = Re(C exp(i omega t)))
+    # against theory's F1 = a omega^2 a22 sin - a omega b22 cos, i.e. C = -a omega b22 - i a omega^2 a22
+    force_theory = -amplitude * omega * theory.damping - 1j * amplitude * omega**2 * theory.added_mass
+    force_sph = fit.complex_amplitude[0]
+    row = dict(
+        omega=omega, omega_prime=float(omega_prime), amplitude=amplitude, amplitude_over_draft=amplitude / draft,
+        beam=beam, draft=draft, depth=depth,
+        a22_prime=float(a_prime), a22_prime_theory=float(a_theory), a22_error=float(a_prime / a_theory - 1.0),
+        b22_prime=float(b_prime), b22_prime_theory=float(b_theory), b22_error=float(b_prime / b_theory - 1.0),
+        radiated_amplitude_ratio=ratio, radiated_amplitude_ratio_theory=ratio_theory, radiated_error=ratio / ratio_theory - 1.0,
+        force_amplitude_error=float(abs(force_sph) / abs(force_theory) - 1.0),
+        force_phase_error_deg=float(np.degrees(np.angle(force_sph / force_theory))),
+        force_window_start=window.start, force_window_end=window.end, force_residual_rms=fit.residual_rms,
+        force_first_harmonic=float(fit.amplitude[0]), note="; ".join(note),
+    )
+    table = pd.DataFrame([row], columns=SWAY_COLUMNS)
+    config = json.loads(ds.attrs["scene_json"])
+    table.insert(0, "run", Path(path).stem)
+    table.insert(1, "solver", ds.attrs["solver"])
+    from .wave_tank import method_label
+
+    table.insert(2, "method", method_label(ds.attrs["solver"], config))
+    table.insert(3, "draft_over_dx", draft / float(ds.attrs["dx"]))
+    table["status"] = ds.attrs.get("status", "unknown")
+    table["wall_time_loop_s"] = float(ds.attrs.get("wall_time_loop_s", np.nan))
+    table["n_particles"] = int(ds.attrs.get("n_particles", 0))
+    return table
+
+
+main = table_command("python -m analysis.radiation", "Sway added mass, damping and radiated waves of sway_section runs against linear potential flow; one CSV row per run.", "sway_section netCDF outputs", compare_sway)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -23,6 +23,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
+from analysis.outputs import save_figure, write_csv  # noqa: E402
+
 REFERENCE_GAUGE = "eta_1.00L"
 MARKERS = {"isph": "o", "wcsph": "s"}
 COLOURS = {"isph": "tab:blue", "wcsph": "tab:red"}
@@ -98,11 +100,7 @@ def figure(table: pd.DataFrame, out: Path, profile_kd: float, convergence_kd: fl
     ax.set(xlabel="time-loop wall time (s)", ylabel="|height error| at x = L (%)", title=f"Error against run time, kd = {convergence_kd:g}")
     ax.legend(fontsize=8)
     fig.tight_layout()
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_name(f".{out.stem}.tmp{out.suffix}")
-    fig.savefig(tmp, dpi=120)
-    plt.close(fig)
-    tmp.replace(out)
+    save_figure(fig, out)
 
 
 def main(argv=None) -> int:
@@ -115,10 +113,7 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     table = pd.read_csv(args.comparison)
     s = summary(table)
-    args.summary.parent.mkdir(parents=True, exist_ok=True)
-    tmp = args.summary.with_name(f".{args.summary.name}.tmp")
-    s.to_csv(tmp, index=False, float_format="%.5g")
-    tmp.replace(args.summary)
+    write_csv(s, args.summary, float_format="%.5g")
     figure(table, args.figure, args.profile_kd, args.convergence_kd)
     return 0
 

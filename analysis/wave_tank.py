@@ -33,6 +33,7 @@ import xarray as xr
 
 from analysis import wavemaker as wm
 from analysis.harmonics import fit_harmonics, steady_window
+from analysis.outputs import table_command
 
 N_EVANESCENT = 40
 N_HARMONICS = 3  # fitted, so that the third harmonic does not leak into the first two
@@ -150,17 +151,21 @@ def decay_rows(run: WaveRun, elevation: list[dict]) -> list[dict]:
                  amplitude_stderr=np.nan, window_start=np.nan, window_end=np.nan, residual_rms=np.nan, note=note)]
 
 
-DEFAULT_KERNEL, DEFAULT_H_OVER_DX = "quartic", 1.3
+DEFAULT_KERNEL, DEFAULT_H_OVER_DX, DEFAULT_CFL = "quartic", 1.3, 0.2
 
 
 def method_label(solver: str, config: dict) -> str:
-    """The solver, with the kernel and h/dx where they differ from the defaults: runs of one
-    solver at two discretisations are two methods in the study's tables and figures."""
+    """The solver, with the kernel, h/dx and Courant number where they differ from the defaults:
+    runs of one solver at two discretisations are two methods in the study's tables and figures."""
     kernel = config.get("kernel", DEFAULT_KERNEL)
     h_over_dx = float(config.get("resolution", {}).get("h_over_dx", DEFAULT_H_OVER_DX))
-    if kernel == DEFAULT_KERNEL and math.isclose(h_over_dx, DEFAULT_H_OVER_DX):
-        return solver
-    return f"{solver} {kernel} h={h_over_dx:g}dx"
+    cfl = float(config.get("time", {}).get("cfl", DEFAULT_CFL))
+    label = solver
+    if kernel != DEFAULT_KERNEL or not math.isclose(h_over_dx, DEFAULT_H_OVER_DX):
+        label += f" {kernel} h={h_over_dx:g}dx"
+    if not math.isclose(cfl, DEFAULT_CFL):
+        label += f" cfl={cfl:g}"
+    return label
 
 
 def compare(path: str | Path) -> pd.DataFrame:
@@ -184,19 +189,7 @@ def compare(path: str | Path) -> pd.DataFrame:
     return table
 
 
-def main(argv=None) -> int:
-    import argparse
-
-    parser = argparse.ArgumentParser(prog="python -m analysis.wave_tank", description="Compare wave-tank runs with piston wavemaker theory; one CSV row per quantity and probe.")
-    parser.add_argument("runs", nargs="+", type=Path, help="wave_tank netCDF outputs")
-    parser.add_argument("-o", "--output", type=Path, required=True, help="CSV table to write")
-    args = parser.parse_args(argv)
-    table = pd.concat([compare(p) for p in args.runs], ignore_index=True)
-    args.output.parent.mkdir(parents=True, exist_ok=True)
-    tmp = args.output.with_name(f".{args.output.name}.tmp")
-    table.to_csv(tmp, index=False, float_format="%.6g")
-    tmp.replace(args.output)
-    return 0
+main = table_command("python -m analysis.wave_tank", "Compare wave-tank runs with piston wavemaker theory; one CSV row per quantity and probe.", "wave_tank netCDF outputs", compare)
 
 
 if __name__ == "__main__":
