@@ -7,16 +7,20 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def wave_scene_generator():
-    """The study's scene generator script as a module, and the quick study's wave_tank settings."""
+def scene_generator(script="wave_scene", section="wave_tank"):
+    """One of the study's scene generator scripts as a module, and its quick-study settings."""
     import importlib.util
 
     import yaml
 
-    spec = importlib.util.spec_from_file_location("wave_scene", ROOT / "workflow" / "scripts" / "wave_scene.py")
+    spec = importlib.util.spec_from_file_location(script, ROOT / "workflow" / "scripts" / f"{script}.py")
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
-    return module, yaml.safe_load((ROOT / "workflow" / "config" / "quick.yaml").read_text())["wave_tank"]
+    return module, yaml.safe_load((ROOT / "workflow" / "config" / "quick.yaml").read_text())[section]
+
+
+def wave_scene_generator():
+    return scene_generator()
 
 
 def test_snakemake_dry_run_plans_every_scene():
@@ -31,6 +35,9 @@ def test_snakemake_dry_run_plans_every_scene():
         for solver in ("wcsph", "isph"):
             assert f"results/runs/{scene}_{solver}.nc" in log
     assert "foundation_figure" in log and "foundation_accuracy" in log
+    for method in ("isph", "wcsph"):
+        assert f"results/runs/sway/{method}_w1_a0.1_r5.nc" in log
+    assert "sway_comparison" in log and "sway_figure" in log
 
 
 def test_wave_scene_of_the_grid_loads_and_gives_the_steady_window(tmp_path):
@@ -77,3 +84,27 @@ def test_wave_scene_method_sets_solver_kernel_and_support(tmp_path):
     with pytest.raises(SystemExit, match="methods.odd"):
         module.main(["--method", "odd", "--kd", "1.0", "--depth-over-dx", "10", "--settings", yaml.safe_dump(settings), "-o", str(tmp_path / "x.yaml")])
     assert not (tmp_path / "x.yaml").exists()
+
+
+def test_sway_scene_of_the_grid_gives_the_force_its_steady_window(tmp_path):
+    """The sway generator writes a valid sway_section scene whose simulated time and tank give
+    the force fit the configured number of whole periods before a reflection could return."""
+    import math
+
+    import yaml
+
+    from analysis.harmonics import steady_window
+    from solver.scenes import build_scene, load_config
+
+    module, settings = scene_generator("sway_scene", "sway")
+    out = tmp_path / "sway.yaml"
+    for omega_prime in (0.5, 1.5):
+        assert module.main(["--method", "isph", "--omega-prime", str(omega_prime), "--amplitude-over-draft", "0.2", "--draft-over-dx", "5", "--settings", yaml.safe_dump(settings), "-o", str(out)]) == 0
+        cfg = load_config(str(out))
+        assert cfg.solver == "isph" and cfg.motion.omega_prime == omega_prime
+        assert math.isclose(cfg.motion.amplitude, 0.2 * cfg.section.draft) and math.isclose(cfg.section.draft / cfg.resolution.dx, 5.0)
+        scene = build_scene(cfg)
+        attrs = {k: v[0] for k, v in scene.attributes.items()}
+        to_wall = attrs["tank_half_length"] - 0.5 * attrs["section_beam"]
+        window = steady_window(0.0, attrs["sway_omega"], cfg.tank.depth, attrs["sway_ramp_duration"], reflection_distance=to_wall, t_end=cfg.time.end)
+        assert window.n_periods >= settings["window_periods"], window

@@ -22,3 +22,24 @@ wave_tank:
   gauges_wavelengths: [0.5, 1.0, 1.5, 2.0]
   profile_wavelengths: 1.0
   profile_points: 8
+
+sway:  # forced sway of a floating rectangle B/T = 2 at h/T = 5 (the radiation problem)
+  methods:
+    # ISPH's sway force depends on the Courant number: at the default 0.2 it comes out 23% small
+    # and 10 deg late at T/dx = 5 (16% and 14 deg at T/dx = 10), at 0.1 within 0.3% and 0.8 deg
+    # (README, "The sway radiation problem")
+    isph: {solver: isph, cfl: 0.1}
+    wcsph: {solver: wcsph}
+    wcsph_wendland: {solver: wcsph, kernel: wendland_c2, h_over_dx: 1.7}
+  omega_prime: [0.3, 0.5, 0.7, 0.9, 1.0, 1.1, 1.3, 1.5, 1.8]  # omega sqrt(B / (2 g)), Vugts' frequency
+  amplitude_over_draft: [0.1]  # sway amplitude a/T of the frequency grid
+  amplitude_sweep:  # extra amplitudes at one frequency: how linear the force is
+    omega_prime: 1.0
+    amplitude_over_draft: [0.05, 0.2, 0.4]
+  draft_over_dx: [10, 20]
+  beam: 0.2  # m
+  draft: 0.1  # m
+  depth: 0.5  # m
+  freeboard_over_draft: 1.0
+  ramp_periods: 2
+  window_periods: 4  # whole steady periods of the force fit

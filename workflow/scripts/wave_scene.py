@@ -1,7 +1,7 @@
 """Write the scene file of one wave-tank run of the study grid (method, kd, d/dx).
 
 A method is a named entry of the study configuration's ``wave_tank.methods``: the solver and,
-optionally, the kernel and h/dx (the scene defaults otherwise). Everything else comes from the
+optionally, the kernel, h/dx and the Courant number (the scene defaults otherwise). Everything else comes from the
 rest of the ``wave_tank`` section. The simulated time
 is chosen so that the farthest gauge sees ``window_periods`` whole periods of steady wave: the
 front, leaving the paddle at t = 0 at the group velocity, arrives at x / cg, the ramp and one
@@ -21,17 +21,30 @@ import yaml
 from solver.wave_theory import G, group_velocity
 
 
-METHOD_KEYS = {"solver", "kernel", "h_over_dx"}
+METHOD_KEYS = {"solver", "kernel", "h_over_dx", "cfl"}
 
 
-def method_settings(name: str, settings: dict) -> dict:
+def method_keys(method: dict, dx: float) -> dict:
+    """The scene keys a method sets: solver, and kernel and resolution where given."""
+    resolution = {"dx": dx}
+    if "h_over_dx" in method:
+        resolution["h_over_dx"] = float(method["h_over_dx"])
+    return {"solver": method["solver"], **({"kernel": method["kernel"]} if "kernel" in method else {}), "resolution": resolution}
+
+
+def method_time(method: dict) -> dict:
+    """The time-section keys a method sets (its Courant number, where not the default)."""
+    return {"cfl": float(method["cfl"])} if "cfl" in method else {}
+
+
+def method_settings(name: str, settings: dict, section: str = "wave_tank") -> dict:
     methods = settings.get("methods") or {}
     if name not in methods:
-        raise SystemExit(f"error: wave_tank.methods has no method {name!r}; defined: {', '.join(methods) or 'none'}")
+        raise SystemExit(f"error: {section}.methods has no method {name!r}; defined: {', '.join(methods) or 'none'}")
     method = dict(methods[name])
     unknown = set(method) - METHOD_KEYS
     if unknown or "solver" not in method:
-        raise SystemExit(f"error: wave_tank.methods.{name} needs 'solver' and allows only {', '.join(sorted(METHOD_KEYS))}; got {', '.join(sorted(method))}")
+        raise SystemExit(f"error: {section}.methods.{name} needs 'solver' and allows only {', '.join(sorted(METHOD_KEYS))}; got {', '.join(sorted(method))}")
     return method
 
 
@@ -49,18 +62,13 @@ def scene(method: dict, kd: float, depth_over_dx: float, settings: dict) -> dict
     to_wall = max(0.5 * cg * steady, 1.5 * wavelength)
     dx = depth / depth_over_dx
     length = math.ceil((x_far + to_wall) / dx) * dx
-    resolution = {"dx": depth / depth_over_dx}
-    if "h_over_dx" in method:
-        resolution["h_over_dx"] = float(method["h_over_dx"])
     return {
         "scene": "wave_tank",
-        "solver": method["solver"],
-        **({"kernel": method["kernel"]} if "kernel" in method else {}),
-        "resolution": resolution,
+        **method_keys(method, dx),
         "tank": {"depth": depth, "length": round(length, 9), "height": depth * float(settings["height_over_depth"])},
         "wave": {"kd": kd, "period": None, "steepness": float(settings["steepness"]), "height": None, "ramp_periods": ramp_periods},
         "stations": {"gauges_wavelengths": stations, "profile_wavelengths": float(settings["profile_wavelengths"]), "profile_points": int(settings["profile_points"])},
-        "time": {"end": end, "probe_interval": round(period / 40, 5)},
+        "time": {"end": end, "probe_interval": round(period / 40, 5), **method_time(method)},
     }
 
 
