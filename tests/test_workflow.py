@@ -38,6 +38,8 @@ def test_snakemake_dry_run_plans_every_scene():
     for method in ("isph", "wcsph"):
         assert f"results/runs/sway/{method}_w1_a0.1_r5.nc" in log
     assert "sway_comparison" in log and "sway_figure" in log
+    # a method whose name extends another's is not split at the wrong underscore
+    assert "wildcards: method=wcsph_wendland, w=1, a=0.1, r=5" in log
 
 
 def test_wave_scene_of_the_grid_loads_and_gives_the_steady_window(tmp_path):
