@@ -41,6 +41,10 @@ CASES = [
     ("scene: wave_tank\nstations: {gauges_wavelengths: [0.5, -1.0]}\n", [], ["stations.gauges_wavelengths[1]", "must be > 0"]),
     ("scene: wave_tank\ntank: {height: 0.52}\n", [], ["tank.height", "depth + H + 2 dx"]),
     ("scene: wave_tank\nfluid: {gravity: 0}\n", [], ["fluid.gravity", "must be > 0 for a wave tank"]),
+    # sway section: faces off the lattice, an over-determined frequency, a section on the bottom
+    ("scene: sway_section\nsection: {beam: 0.205}\n", [], ["section.beam", "whole multiple of resolution.dx"]),
+    ("scene: sway_section\nmotion: {period: 1.0}\n", [], ["motion.omega_prime", "exactly one of motion.omega_prime and motion.period"]),
+    ("scene: sway_section\nsection: {draft: 0.48}\n", [], ["section.draft", "of water under the section"]),
 ]
 
 
