@@ -38,12 +38,15 @@ from __future__ import annotations
 import json
 import math
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
+import xarray as xr
 
 from .harmonics import fit_harmonics, steady_window
 from .outputs import table_command
+from .wave_tank import method_label
 from .wavemaker import evanescent_wavenumbers, wavenumber
 
 G = 9.81
@@ -58,10 +61,13 @@ class SwayCoefficients:
     added_mass: float
     damping: float
     damping_from_energy_flux: float
-    radiated_amplitude: complex  # far-field complex wave amplitude per unit sway velocity (s)
     wavenumbers: np.ndarray  # k, then the evanescent k_m (rad/m)
     modal_amplitudes: np.ndarray  # A_m of the exterior expansion per unit sway velocity (m)
     surface_values: np.ndarray  # Z_m(0)
+
+    def radiated_amplitude(self, g: float = G) -> complex:
+        """Far-field complex wave amplitude per unit sway velocity (s): g eta = -dPhi/dt at z = 0."""
+        return complex(1j * self.omega * self.modal_amplitudes[0] / g)
 
     def elevation(self, distance: float, g: float = G) -> complex:
         """Complex elevation per unit sway velocity at ``distance`` (m) outside a side, evanescent
@@ -91,7 +97,7 @@ def rectangle_sway_coefficients(omega: float, beam: float, draft: float, depth: 
     gap = h - t
     n_inner = max(1, int(round(modes * gap / h)))
     k = float(wavenumber(omega, h, g))
-    km = np.asarray(evanescent_wavenumbers(omega, h, modes - 1, g), dtype=float)
+    mu = np.asarray(evanescent_wavenumbers(omega, h, modes - 1, g), dtype=float)
     lam = np.arange(n_inner) * math.pi / gap  # l_0 = 0 is the uniform-flow mode B_0 x
     sign = np.where(np.arange(n_inner) % 2 == 0, 1.0, -1.0)  # cos(l_n d) = (-1)^n
 
@@ -105,7 +111,6 @@ def rectangle_sway_coefficients(omega: float, beam: float, draft: float, depth: 
     norm[0] = 0.5 * h * sech2 + th / (2.0 * k)
     side[0] = (th - gap_ratio) / k
     cross[0] = sign * k * gap_ratio / (k * k + lam**2)
-    mu = km
     norm[1:] = 0.5 * h + np.sin(2.0 * mu * h) / (4.0 * mu)
     side[1:] = (np.sin(mu * h) - np.sin(mu * gap)) / mu
     denom = mu[:, None] ** 2 - lam[None, :] ** 2
@@ -136,10 +141,8 @@ def rectangle_sway_coefficients(omega: float, beam: float, draft: float, depth: 
     added_mass = -2.0 * rho * q.real
     damping = -2.0 * rho * omega * q.imag
     damping_flux = 2.0 * rho * omega * k * abs(amplitudes[0]) ** 2 * norm[0]
-    # far-field elevation per unit sway velocity: g eta = -dPhi/dt at z = 0 -> i omega A_0 / g
-    radiated = complex(1j * omega * amplitudes[0] / g)
     surface = np.concatenate(([1.0], np.cos(mu * h)))
-    return SwayCoefficients(float(omega), added_mass, damping, damping_flux, radiated, np.concatenate(([k], mu)), amplitudes, surface)
+    return SwayCoefficients(float(omega), added_mass, damping, damping_flux, np.concatenate(([k], mu)), amplitudes, surface)
 
 
 def _sinh_over_cosh(a: float, c: float) -> float:
@@ -196,10 +199,6 @@ def compare_sway(path) -> pd.DataFrame:
     amplitude ratio |eta| / a is the mean of the two sides' gauges nearest to the section, each over
     its own window; theory: the linear elevation at the gauge, evanescent modes included.
     """
-    from pathlib import Path
-
-    import xarray as xr
-
     with xr.open_dataset(path) as ds:
         ds.load()
     if ds.attrs.get("scene") != "sway_section":
@@ -211,7 +210,6 @@ def compare_sway(path) -> pd.DataFrame:
     t = ds["time"].values
     t_end = float(t[-1])
     to_wall = half_length - 0.5 * beam
-    note = []
     window = steady_window(0.0, omega, depth, ramp, reflection_distance=to_wall, t_end=t_end, g=g)
     a22, b22, fit = sway_coefficients_from_force(t, ds["force_x_section"].values, amplitude, omega, window)
     theory = rectangle_sway_coefficients(omega, beam, draft, depth, rho=rho, g=g)
@@ -219,12 +217,10 @@ def compare_sway(path) -> pd.DataFrame:
     omega_prime, a_prime, b_prime = nondimensional(omega, a22, b22, beam, area, rho, g)
     _, a_theory, b_theory = nondimensional(omega, theory.added_mass, theory.damping, beam, area, rho, g)
 
-    ratios, ratios_theory = [], []
+    ratios, ratios_theory, note = [], [], []
     names = [str(n) for n in ds["gauge_name"].values]
-    x_gauges = {name: abs(float(x)) - 0.5 * beam for name, x in zip(names, ds["gauge_x"].values)} if "gauge_x" in ds else {}
-    if names and not x_gauges:
-        note.append("no gauge positions in the file")
-    nearest = sorted(x_gauges.items(), key=lambda item: item[1])[:2]
+    distances = {name: abs(float(x)) - 0.5 * beam for name, x in zip(names, ds["gauge_x"].values)}
+    nearest = sorted(distances.items(), key=lambda item: item[1])[:2]
     for name, distance in nearest:
         try:
             w = steady_window(distance, omega, depth, ramp, reflection_distance=to_wall - distance, t_end=t_end, g=g)
@@ -235,7 +231,7 @@ def compare_sway(path) -> pd.DataFrame:
         ratios.append(gauge.amplitude[0] / amplitude)
         ratios_theory.append(abs(theory.elevation(distance, g)) * omega)
     ratio = float(np.mean(ratios)) if ratios else float("nan")
-    ratio_theory = float(np.mean(ratios_theory)) if ratios else abs(theory.radiated_amplitude) * omega
+    ratio_theory = float(np.mean(ratios_theory)) if ratios else float("nan")
 
     # the first force harmonic as a phasor (the harmonics module's convention: F1 = Re(C exp(i omega t)))
     # against theory's F1 = a omega^2 a22 sin - a omega b22 cos, i.e. C = -a omega b22 - i a omega^2 a22
@@ -256,8 +252,6 @@ def compare_sway(path) -> pd.DataFrame:
     config = json.loads(ds.attrs["scene_json"])
     table.insert(0, "run", Path(path).stem)
     table.insert(1, "solver", ds.attrs["solver"])
-    from .wave_tank import method_label
-
     table.insert(2, "method", method_label(ds.attrs["solver"], config))
     table.insert(3, "draft_over_dx", draft / float(ds.attrs["dx"]))
     table["status"] = ds.attrs.get("status", "unknown")

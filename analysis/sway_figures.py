@@ -37,7 +37,7 @@ def theory_curves(omega_prime, beam, draft, depth):
         _, ap, bp = nondimensional(omega, c.added_mass, c.damping, beam, beam * draft)
         a.append(float(ap))
         b.append(float(bp))
-        r.append(abs(c.radiated_amplitude) * omega)
+        r.append(abs(c.radiated_amplitude()) * omega)
     return np.array(a), np.array(b), np.array(r)
 
 

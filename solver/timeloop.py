@@ -10,9 +10,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import HealthError
-from .body_force import group_force
+from .body_force import group_force_x
 from .integrators import make_integrator
-from .kernels import kernel_id
+from .kernels import kernel_id, lattice_gradient_moment
 from .particles import FLUID, ParticleSet
 from .probes import gauge_elevations, interpolate
 
@@ -79,6 +79,7 @@ class Sampler:
         self.kernel = kernel_id(scene.config.kernel)
         self.h = scene.h
         self.z_low = scene.bounds[2]
+        self.force_moment = lattice_gradient_moment(self.kernel, scene.config.resolution.h_over_dx) if scene.force_groups else 1.0
 
     def values(self, p: ParticleSet):
         pr = self.scene.probes
@@ -95,9 +96,9 @@ class Sampler:
         series = {name: d.compute(p) for name, d in self.scene.diagnostics.items()}
         series.update({name: float(self.integrator.stats[name]) for name in self.integrator.series})
         if self.scene.force_groups:
-            pressure = self.integrator.force_pressure()
+            pair_pressure = self.integrator.force_pressure()
             for body, group in self.scene.force_groups.items():
-                series[force_series_name(body)] = group_force(p, group, pressure, self.nl.start, self.nl.index, self.kernel, self.h, self.scene.config.resolution.h_over_dx)[0]
+                series[force_series_name(body)] = group_force_x(p, group, pair_pressure, self.nl.start, self.nl.index, self.kernel, self.h, self.force_moment)
         return ke, elevation, pressure, uw[0], uw[1], series
 
 

@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 
 from solver import wcsph
-from solver.body_force import group_force
+from solver.body_force import group_force_x
 from solver.config import ConfigError
-from solver.kernels import kernel_id
+from solver.kernels import kernel_id, lattice_gradient_moment
 from solver.neighbours import VerletList
 from solver.particles import BOUNDARY, FLUID
 from solver.scenes import build_scene, load_config
@@ -68,7 +68,7 @@ def test_body_force_is_the_hydrostatic_thrust_on_a_wall(kernel, h_over_dx, dx):
     p.group[right_wall] = 7
     nl = VerletList(sc.h, 0.0)
     nl.build(p)
-    fx, _ = group_force(p, 7, p.p, nl.start, nl.index, kernel_id(kernel), sc.h, h_over_dx)
+    fx = group_force_x(p, 7, p.p, nl.start, nl.index, kernel_id(kernel), sc.h, lattice_gradient_moment(kernel_id(kernel), h_over_dx))
     depth = sc.config.tank.depth
     assert fx == pytest.approx(0.5 * sc.rho0 * sc.gravity * depth**2, rel=1e-3)
 

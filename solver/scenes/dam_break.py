@@ -5,7 +5,6 @@ The surge front position along the floor and the residual column height at the l
 recorded; Martin & Moyce scale them by a and time by sqrt(a / (2 g)).
 """
 
-
 from ..config import ConfigError, Field, with_defaults
 from ..geometry import fill_rectangle
 from ..particles import FLUID
