@@ -12,6 +12,11 @@ Reads one solver output file (netCDF) and returns a table with one row per compa
 * ``height_decay_per_wavelength``: 1 - H(x + L)/H(x) from a least-squares fit of ln H against x
   over the gauges at x >= L/2 (theory: 0, linear theory has no dissipation).
 
+Each run's rows carry its Ursell number H L^2 / d^3. Where it is large the first harmonic is not
+a linear quantity: at kd = 0.6 and H/L = 0.02 (U = 23) the second harmonic reaches 46% of the
+first, and the first harmonic trades energy with the free second harmonic over their beat length
+(2.5 L there), a third-order exchange that neither the linear nor the second-order theory has.
+
 Each probe is fitted over its own steady window (``analysis.harmonics.steady_window``): from the
 wave front's arrival at the group velocity, after the paddle's ramp, to the return of a reflection
 from the end wall (the damping layer absorbs most of it; taking the wall keeps the window safe).
@@ -181,7 +186,8 @@ def compare(path: str | Path) -> pd.DataFrame:
     table.insert(2, "method", method_label(ds.attrs["solver"], config))
     table.insert(3, "kd", run.k * run.depth)
     table.insert(4, "steepness", run.height * run.k / (2.0 * math.pi))
-    table.insert(5, "d_over_dx", run.depth / float(ds.attrs["dx"]))
+    table.insert(5, "ursell_number", float(wm.ursell_number(run.height, run.omega, run.depth, run.g)))
+    table.insert(6, "d_over_dx", run.depth / float(ds.attrs["dx"]))
     table["status"] = ds.attrs.get("status", "unknown")
     table["wall_time_loop_s"] = float(ds.attrs.get("wall_time_loop_s", np.nan))
     table["n_particles"] = int(ds.attrs.get("n_particles", 0))

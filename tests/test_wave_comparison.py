@@ -94,3 +94,12 @@ def test_probe_without_a_steady_window_is_reported_not_fitted(tmp_path):
     table = compare(tmp_path / "cut.nc")
     far = table[(table.quantity == "elevation") & (table.probe == "eta_2.00L")]
     assert far.amplitude.isna().all() and far.note.str.len().min() > 10
+
+
+def test_rows_carry_the_ursell_number(tmp_path):
+    """H L^2 / d^3 of the run's target wave: at kd = 1, H/L = 0.02 that is
+    0.02 (2 pi d)^3 / d^3 = 0.02 (2 pi)^3 = 4.96 (independent of the depth)."""
+    synthetic_run(tmp_path / "exact.nc")
+    table = compare(tmp_path / "exact.nc")
+    assert table.ursell_number.nunique() == 1
+    assert table.ursell_number.iloc[0] == pytest.approx(STEEPNESS * (2 * math.pi / KD) ** 3, rel=1e-9)
