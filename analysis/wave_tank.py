@@ -72,9 +72,14 @@ class WaveRun:
         self.height = float(ds["wave_height_target"])
         self.time = ds["time"].values
         self.t_end = float(self.time[-1])
+        # runs made before the paddle could stop have no such variable: their paddle never stops
+        self.stop = float(ds["paddle_stop_time"]) if "paddle_stop_time" in ds else math.nan
 
     def window(self, x: float):
-        return steady_window(x, self.omega, self.depth, self.ramp, reflection_distance=self.tank_length - x, t_end=self.t_end, g=self.g)
+        t_end = self.t_end
+        if math.isfinite(self.stop):  # the steady train ends where the paddle's ramp down arrives
+            t_end = min(t_end, self.stop + x / float(wm.group_velocity(self.omega, self.depth, self.g)))
+        return steady_window(x, self.omega, self.depth, self.ramp, reflection_distance=self.tank_length - x, t_end=t_end, g=self.g)
 
     def fit(self, x: float, values: np.ndarray):
         """(HarmonicFit, None) or (None, reason)."""

@@ -22,15 +22,28 @@ class RampedSine:
 
     r(t) = t/ramp - sin(2 pi t / ramp) / (2 pi) for t < ramp, 1 after: r, r' and r'' are continuous
     at both ends, so the position, velocity and acceleration of the paddle are too, for any ramp
-    length (no impulsive pressure at start or at the end of the ramp).
+    length (no impulsive pressure at start or at the end of the ramp). With a finite ``stop``
+    (>= ramp > 0) the motion ramps down the same way from t = stop, to rest at stop + ramp: a
+    wave packet, whose energy can be followed once it has left the paddle.
     """
 
     amplitude: float  # m (half the stroke)
     omega: float  # rad/s
     ramp: float  # s; 0: no ramp
     direction: tuple[float, float] = (1.0, 0.0)
+    stop: float = math.inf  # s; start of the ramp down (inf: never)
+
+    def __post_init__(self):
+        if math.isfinite(self.stop) and not (self.ramp > 0.0 and self.stop >= self.ramp):
+            raise ValueError(f"a stop needs ramp > 0 and stop >= ramp, got ramp = {self.ramp!r} s, stop = {self.stop!r} s")
 
     def _ramp(self, t: float) -> tuple[float, float, float]:
+        if t >= self.stop:
+            r, dr, ddr = self._ramp_up(t - self.stop)
+            return 1.0 - r, -dr, -ddr
+        return self._ramp_up(t)
+
+    def _ramp_up(self, t: float) -> tuple[float, float, float]:
         if self.ramp <= 0.0 or t >= self.ramp:
             return 1.0, 0.0, 0.0
         if t <= 0.0:

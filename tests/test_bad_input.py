@@ -41,6 +41,8 @@ CASES = [
     ("scene: wave_tank\nstations: {gauges_wavelengths: [0.5, -1.0]}\n", [], ["stations.gauges_wavelengths[1]", "must be > 0"]),
     ("scene: wave_tank\ntank: {height: 0.52}\n", [], ["tank.height", "depth + H + 2 dx"]),
     ("scene: wave_tank\nfluid: {gravity: 0}\n", [], ["fluid.gravity", "must be > 0 for a wave tank"]),
+    ("scene: wave_tank\nwave: {ramp_periods: 2.0, stop_periods: 1.5}\n", [], ["wave.stop_periods", "at least wave.ramp_periods"]),
+    ("scene: wave_tank\nwave: {ramp_periods: 0, stop_periods: 3.0}\n", [], ["wave.stop_periods", "must be > 0"]),
     # sway section: faces off the lattice, an over-determined frequency, a section on the bottom
     ("scene: sway_section\nsection: {beam: 0.205}\n", [], ["section.beam", "whole multiple of resolution.dx"]),
     ("scene: sway_section\nmotion: {period: 1.0}\n", [], ["motion.omega_prime", "exactly one of motion.omega_prime and motion.period"]),

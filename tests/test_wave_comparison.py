@@ -103,3 +103,23 @@ def test_rows_carry_the_ursell_number(tmp_path):
     table = compare(tmp_path / "exact.nc")
     assert table.ursell_number.nunique() == 1
     assert table.ursell_number.iloc[0] == pytest.approx(STEEPNESS * (2 * math.pi / KD) ** 3, rel=1e-9)
+
+
+def test_a_stopped_paddle_ends_each_window_when_its_ramp_down_arrives(tmp_path):
+    """With ``paddle_stop_time`` t_s the steady train at x ends at t_s + x / cg (the ramp down
+    leaves the paddle at t_s and travels at the group velocity): every fitted window ends by then."""
+    synthetic_run(tmp_path / "full.nc")
+    ds = xr.load_dataset(tmp_path / "full.nc")
+    stop = 10.0  # cuts every window: at L/2 the steady train then lasts 5.9 to 11.0 s, not to 15.6 s
+    ds["paddle_stop_time"] = ((), stop)
+    ds.to_netcdf(tmp_path / "stopped.nc")
+    full, stopped = compare(tmp_path / "full.nc"), compare(tmp_path / "stopped.nc")
+    omega = float(ds.wave_omega)
+    cg = float(wm.group_velocity(omega, DEPTH))
+    rows = stopped[np.isfinite(stopped.window_end)]
+    assert len(rows) > 0
+    assert (rows.window_end <= stop + rows.x / cg + 1e-9).all()
+    # the signals are the theory, so the shorter windows still fit exactly; and they are shorter
+    assert rows.amplitude_error.abs().max() < 1e-9
+    near = lambda t: t[(t.quantity == "elevation") & (t.probe == "eta_0.50L") & (t.harmonic == 1)].window_end.iloc[0]
+    assert near(stopped) < near(full)

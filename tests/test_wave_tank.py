@@ -43,6 +43,27 @@ def test_ramped_sine_starts_at_rest_and_reaches_the_full_stroke():
     np.testing.assert_allclose(x, wm.paddle_position(t, 4.0, 0.08), atol=1e-15)
 
 
+def test_ramped_sine_ramps_down_smoothly_to_rest_at_its_stop():
+    """The ramp down mirrors the ramp up: derivatives stay consistent (central differences, as
+    above) through both ends of it, and the paddle is at rest at its mean position afterwards."""
+    omega, ramp, stop = 4.0, 1.5, 4.0
+    path = RampedSine(amplitude=0.04, omega=omega, ramp=ramp, stop=stop)
+    free = RampedSine(amplitude=0.04, omega=omega, ramp=ramp)
+    eps = 1e-5
+    for t in np.concatenate((np.linspace(3.0, 6.5, 29), [stop - 2e-5, stop, stop + ramp - 2e-5, stop + ramp])):
+        x_p, x_m = path.displacement(t + eps)[0], path.displacement(t - eps)[0]
+        v_p, v_m = path.velocity(t + eps)[0], path.velocity(t - eps)[0]
+        assert path.velocity(t)[0] == pytest.approx((x_p - x_m) / (2 * eps), abs=1e-9)
+        assert path.acceleration(t)[0] == pytest.approx((v_p - v_m) / (2 * eps), abs=1e-6)
+    for t in (0.5, 2.0, stop):
+        assert path.displacement(t) == free.displacement(t)
+    for t in (stop + ramp, stop + ramp + 0.3, 20.0):
+        assert path.displacement(t) == (0.0, 0.0) and path.velocity(t) == (0.0, 0.0) and path.acceleration(t) == (0.0, 0.0)
+    for bad in (dict(ramp=0.0, stop=3.0), dict(ramp=2.0, stop=1.0)):
+        with pytest.raises(ValueError, match="stop"):
+            RampedSine(amplitude=0.04, omega=omega, **bad)
+
+
 def test_motion_moves_only_its_group():
     cfg = load_config("wave_tank", ["resolution.dx=0.05"])
     scene = build_scene(cfg)
@@ -258,3 +279,58 @@ def test_steps_before_a_sample_are_never_slivers():
         assert t == pytest.approx(remaining, abs=1e-12)
         assert min(steps) >= min(0.5 * dt, remaining) - 1e-12
         assert max(steps) <= dt
+
+
+# --- a free wave packet: does the wave keep its energy once it has left the paddle? ------------
+
+PACKET = [
+    # kd = 2.5 at d/dx = 10: three periods of paddle motion (one of ramp up, one of ramp down);
+    # the packet is free from t = 4T = 3.6 s until its front reaches the damping layer at 6 s
+    "resolution.dx=0.05", "wave.kd=2.5", "wave.ramp_periods=1", "wave.stop_periods=3",
+    "tank.length=5.8", "stations.gauges_wavelengths=[0.5,1.0]", "stations.profile_wavelengths=null",
+    "time.end=6.0",
+]
+
+
+def packet_energy_growth_per_period(tmp_path_factory, solver, cfl):
+    """Relative change per period of the fluid's kinetic energy, averaged over whole periods,
+    from the end of the paddle's ramp down to the end of the run. For a linear wave packet the
+    kinetic energy is half the wave energy, which nothing in inviscid theory changes."""
+    import xarray as xr
+    from solver.cli import main
+
+    out = tmp_path_factory.mktemp(f"packet_{solver}_{cfl}") / "run.nc"
+    argv = ["run", "wave_tank", "-o", str(out), "--no-progress", "--set", f"solver={solver}", "--set", f"time.cfl={cfl}"]
+    for item in PACKET:
+        argv += ["--set", item]
+    assert main(argv) == 0
+    ds = xr.load_dataset(out)
+    t, energy = ds.time.values, ds.kinetic_energy.values
+    period = 2 * math.pi / float(ds.wave_omega)
+    free_from = float(ds.paddle_stop_time) + float(ds.paddle_ramp_duration)
+    starts = np.arange(free_from, t[-1] - period + 1e-9, period / 2)
+    means = [energy[(t >= a) & (t < a + period)].mean() for a in starts]
+    return (means[-1] / means[0]) ** (1.0 / (starts[-1] - starts[0]) * period) - 1.0
+
+
+@pytest.fixture(scope="module")
+def isph_packet_growth(tmp_path_factory):
+    return {cfl: packet_energy_growth_per_period(tmp_path_factory, "isph", cfl) for cfl in (0.2, 0.05)}
+
+
+@pytest.mark.xfail(strict=True, reason="ISPH's waves gain energy as they travel: +15.7% per period at the default CFL 0.2, +9.2% at 0.05 (issue #4, README)")
+def test_isph_wave_packet_keeps_its_energy(isph_packet_growth):
+    """Inviscid linear theory: 0. Tolerance 1.5% per period, what issue #4's 3% height target
+    over the two wavelengths to its farthest gauge allows (a deep-water wave takes two periods to
+    travel a wavelength at the group velocity, and energy goes as the height squared)."""
+    growth = isph_packet_growth[0.2]
+    print(f"ISPH packet, kd = 2.5, d/dx = 10: kinetic energy {100 * growth:+.2f}% per period at CFL 0.2, {100 * isph_packet_growth[0.05]:+.2f}% at 0.05")
+    assert abs(growth) < 0.015
+
+
+def test_isph_wave_packet_energy_gain_falls_with_the_time_step(isph_packet_growth):
+    """The gain is a time-integration error: a quarter of the Courant number (2.5 times as many
+    steps here, 1500 against 600: the probe clock already shortens the steps at 0.2) takes 40% of
+    it away. Measured: +15.7% and +9.2% per period; the bound 0.7 fails if the gain stops
+    depending on the step."""
+    assert 0.0 < isph_packet_growth[0.05] < 0.7 * isph_packet_growth[0.2]

@@ -7,6 +7,8 @@ Layout (x along the tank, z up, still water at z = 0, bottom at z = -d):
   acceleration continuous). The stroke S comes from the linear piston transfer function (Biesel)
   H/S = 2 (cosh 2kd - 1) / (sinh 2kd + 2kd) for the target height H, so the linear far field is
   eta = (H/2) cos(kx - omega t) with the phase of ``analysis.wavemaker``.
+  With ``wave.stop_periods`` the paddle ramps down the same way from that time on and comes to
+  rest: a wave packet, for following the energy of waves that have left the paddle.
 * fixed walls: the bottom (extended behind the paddle's farthest backward position) and the end
   wall at x = tank.length, three layers each.
 * damping layer: the last ``damping.length`` metres before the end wall (default: one
@@ -54,6 +56,7 @@ SCHEMA = with_defaults(
             "steepness": Field(0.02, "target steepness H/L (null: from wave.height)", float, gt=0.0, unit="1", nullable=True),
             "height": Field(None, "target wave height H (null: from wave.steepness)", float, gt=0.0, unit="m", nullable=True),
             "ramp_periods": Field(2.0, "duration of the paddle ramp r(t) = t/T_r - sin(2 pi t/T_r)/(2 pi), in wave periods", float, ge=0.0, le=20.0),
+            "stop_periods": Field(None, "time at which the paddle starts to ramp down to rest (over wave.ramp_periods), in wave periods; a wave packet (null: the paddle runs to the end)", float, gt=0.0, nullable=True),
         },
         "damping": {
             "length": Field(None, "length of the damping layer before the end wall (null: one wavelength; shorter than a wavelength reflects)", float, gt=0.0, unit="m", nullable=True),
@@ -153,7 +156,12 @@ def build(cfg) -> Scene:
         return make_particles(x, z, area=dx * dx, rho=hydrostatic_density(z, 0.0, rho0, g, c0), kind=BOUNDARY, group=group)
 
     particles = ParticleSet.concatenate([fluid, walls(np.concatenate((bx, ex)), np.concatenate((bz, ez)), FIXED_WALL_GROUP), walls(px, pz, PADDLE_GROUP)])
-    paddle = RampedSine(amplitude=reach, omega=omega, ramp=cfg.wave.ramp_periods * period)
+    stop = math.inf
+    if cfg.wave.stop_periods is not None:
+        if not (0.0 < cfg.wave.ramp_periods <= cfg.wave.stop_periods):
+            raise ConfigError("wave.stop_periods", f"must be at least wave.ramp_periods ({cfg.wave.ramp_periods:g}), which must be > 0 so the paddle ramps down smoothly; got {cfg.wave.stop_periods:g}")
+        stop = cfg.wave.stop_periods * period
+    paddle = RampedSine(amplitude=reach, omega=omega, ramp=cfg.wave.ramp_periods * period, stop=stop)
 
     generated = {"gauges": [ProbePoint(f"eta_{s:.2f}L", s * wavelength) for s in stations]}
     if st.profile_wavelengths is not None:
@@ -187,6 +195,7 @@ def build(cfg) -> Scene:
             "wave_height_target": (height, "m", "target wave height H (linear far field)"),
             "paddle_stroke": (stroke, "m", "paddle stroke S (peak to peak) from the Biesel transfer function"),
             "paddle_ramp_duration": (paddle.ramp, "s", "duration of the paddle ramp (solver.motion.RampedSine)"),
+            "paddle_stop_time": (paddle.stop if math.isfinite(paddle.stop) else math.nan, "s", "time at which the paddle starts to ramp down to rest (NaN: it runs to the end)"),
             "tank_length": (length, "m", "from the paddle's mean position to the end wall"),
             "tank_depth": (d, "m", "still-water depth"),
             "damping_start": (damping_start, "m", "x where the damping layer begins"),
