@@ -16,6 +16,11 @@ wave_tank:
     depth_over_dx: [10, 20, 40, 80]
   depth: 0.5  # m
   steepness: 0.02  # H/L
+  # At kd = 0.6, H/L = 0.02 is not a linear wave: Ursell number H L^2/d^3 = 23, the second
+  # harmonic reaches 46% of the first, and the first harmonic trades energy with the free second
+  # harmonic along the tank (ISPH, d/dx = 40: -7.1% at L). H/L = 0.005 (Ursell 5.7) is the
+  # issue's linear comparison (README, "kd = 0.6 and the Ursell number")
+  steepness_by_kd: {0.6: 0.005}
   height_over_depth: 1.6  # paddle and end-wall height
   ramp_periods: 2
   window_periods: 3  # whole steady periods at the farthest gauge

@@ -48,6 +48,15 @@ def method_settings(name: str, settings: dict, section: str = "wave_tank") -> di
     return method
 
 
+def steepness_for(kd: float, settings: dict) -> float:
+    """H/L of the run at ``kd``: ``steepness``, unless ``steepness_by_kd`` names this kd (its keys
+    may be numbers, or strings once the settings have passed through JSON)."""
+    for key, value in (settings.get("steepness_by_kd") or {}).items():
+        if math.isclose(float(key), kd, rel_tol=1e-9):
+            return float(value)
+    return float(settings["steepness"])
+
+
 def scene(method: dict, kd: float, depth_over_dx: float, settings: dict) -> dict:
     depth, g = float(settings["depth"]), G  # the scenes' default gravity
     k = kd / depth
@@ -66,7 +75,7 @@ def scene(method: dict, kd: float, depth_over_dx: float, settings: dict) -> dict
         "scene": "wave_tank",
         **method_keys(method, dx),
         "tank": {"depth": depth, "length": round(length, 9), "height": depth * float(settings["height_over_depth"])},
-        "wave": {"kd": kd, "period": None, "steepness": float(settings["steepness"]), "height": None, "ramp_periods": ramp_periods},
+        "wave": {"kd": kd, "period": None, "steepness": steepness_for(kd, settings), "height": None, "ramp_periods": ramp_periods},
         "stations": {"gauges_wavelengths": stations, "profile_wavelengths": float(settings["profile_wavelengths"]), "profile_points": int(settings["profile_points"])},
         "time": {"end": end, "probe_interval": round(period / 40, 5), **method_time(method)},
     }
