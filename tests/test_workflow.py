@@ -131,3 +131,18 @@ def test_semicircle_grid_builds_vugts_section(tmp_path):
     assert cfg.section.shape == "semicircle" and cfg.section.draft == 0.5 * cfg.section.beam
     scene = build_scene(cfg)
     assert scene.attributes["section_area"][0] == pytest.approx(0.5 * math.pi * cfg.section.draft**2)
+
+
+def test_steepness_by_kd_overrides_one_frequency_of_the_grid():
+    """The full study runs kd = 0.6 at H/L = 0.005 (its Ursell number at 0.02 is 23); the other
+    frequencies keep ``steepness``. The Snakefile hands the settings over as JSON, whose keys are
+    strings: both spellings must select the same run."""
+    import json
+
+    import yaml
+
+    module, _ = wave_scene_generator()
+    full = yaml.safe_load((ROOT / "workflow" / "config" / "full.yaml").read_text())["wave_tank"]
+    for settings in (full, json.loads(json.dumps(full))):
+        assert module.scene({"solver": "isph"}, 0.6, 40, settings)["wave"]["steepness"] == 0.005
+        assert module.scene({"solver": "isph"}, 1.0, 40, settings)["wave"]["steepness"] == full["steepness"]
