@@ -19,7 +19,8 @@ first, and the first harmonic trades energy with the free second harmonic over t
 
 Each probe is fitted over its own steady window (``analysis.harmonics.steady_window``): from the
 wave front's arrival at the group velocity, after the paddle's ramp, to the return of a reflection
-from the end wall (the damping layer absorbs most of it; taking the wall keeps the window safe).
+from the end wall (the damping layer absorbs most of it; taking the wall keeps the window safe)
+or, for a packet (a run with ``paddle_stop_time``), to the arrival of the paddle's ramp down.
 A probe without two whole periods in its window gets a row with NaN and the reason in ``note``.
 
 Phases follow the paddle clock of ``analysis.wavemaker`` (X = (S/2) sin(omega t), t = 0 at the
