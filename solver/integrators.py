@@ -158,8 +158,7 @@ AMG_MAX_AGE = 50  # steps one AMG preconditioner serves at most
 #: (numpy's global generator). Unseeded, two runs of one scene then got preconditioners that
 #: differ at 1e-9, solves that differ at 1e-10 of the pressure, and, particle motion being
 #: chaotic, sway forces that differed by 1.5 deg and 2% in phase and amplitude: seeding it for
-#: the build makes ISPH runs bit-reproducible.
-AMG_SEED = 20150901
+#: the build makes ISPH runs bit-reproducible. The seed is the scene's ``isph.amg_seed``.
 
 
 class IsphIntegrator:
@@ -301,7 +300,7 @@ class IsphIntegrator:
 
     def _build_amg(self, matrix):
         outside = np.random.get_state()  # leave the caller's global generator as it was
-        np.random.seed(AMG_SEED)
+        np.random.seed(self.opts.amg_seed)
         try:
             self._amg = pyamg.smoothed_aggregation_solver(matrix, symmetry="nonsymmetric", max_coarse=200).aspreconditioner()
         finally:
