@@ -154,11 +154,6 @@ class WcsphIntegrator:
 
 
 AMG_MAX_AGE = 50  # steps one AMG preconditioner serves at most
-#: pyamg estimates the spectral radius for its prolongation smoother from a random start vector
-#: (numpy's global generator). Unseeded, two runs of one scene then got preconditioners that
-#: differ at 1e-9, solves that differ at 1e-10 of the pressure, and, particle motion being
-#: chaotic, sway forces that differed by 1.5 deg and 2% in phase and amplitude: seeding it for
-#: the build makes ISPH runs bit-reproducible. The seed is the scene's ``isph.amg_seed``.
 
 
 class IsphIntegrator:
@@ -299,6 +294,11 @@ class IsphIntegrator:
         self.stats.update(ppe_iterations=iterations[0], ppe_residual=residual)
 
     def _build_amg(self, matrix):
+        """pyamg estimates the spectral radius for its prolongation smoother from a random start
+        vector (numpy's global generator). Unseeded, two runs of one scene got preconditioners
+        that differ at 1e-9, solves that differ at 1e-10 of the pressure and, particle motion
+        being chaotic, sway forces 1.5 deg and 2% apart: the build is seeded with the scene's
+        ``isph.amg_seed``, so a run is bit-reproducible (on a given number of threads)."""
         outside = np.random.get_state()  # leave the caller's global generator as it was
         np.random.seed(self.opts.amg_seed)
         try:

@@ -227,23 +227,26 @@ def test_density_invariant_blend_keeps_still_water(tmp_path):
     assert np.median(last.particle_surface_normal_z.values[flagged]) > 0.99
 
 
+def _pressure_and_x_after_four_sway_steps(*overrides):
+    """The ISPH sway scene at dx = 0.02 after four steps: (pressure, x) of every particle."""
+    from solver.integrators import make_integrator
+    from solver.scenes import build_scene, load_config
+
+    scene = build_scene(load_config("sway_section", ["solver=isph", "resolution.dx=0.02", *overrides]))
+    integrator = make_integrator(scene)
+    t = 0.0
+    for _ in range(4):
+        t += integrator.step(t, 1.0)
+    return scene.particles.p.copy(), scene.particles.x.copy()
+
+
 def test_runs_are_bit_reproducible():
     """One scene run twice gives identical particles: the AMG preconditioner's random spectral
     radius estimate is seeded (``isph.amg_seed``). Unseeded, the pressures of the first solve
     differed at 1e-10 relative, enough for a chaotic particle flow to move a sway force's
     phase by 1.5 deg over the run. The caller's global generator is left as it was."""
-    from solver.integrators import make_integrator
-    from solver.scenes import build_scene, load_config
-
     state = np.random.get_state()
-    runs = []
-    for _ in range(2):
-        scene = build_scene(load_config("sway_section", ["solver=isph", "resolution.dx=0.02"]))
-        integrator = make_integrator(scene)
-        t = 0.0
-        for _ in range(4):
-            t += integrator.step(t, 1.0)
-        runs.append((scene.particles.p.copy(), scene.particles.x.copy()))
+    runs = [_pressure_and_x_after_four_sway_steps() for _ in range(2)]
     np.testing.assert_array_equal(runs[0][0], runs[1][0])
     np.testing.assert_array_equal(runs[0][1], runs[1][1])
     after = np.random.get_state()
@@ -254,16 +257,6 @@ def test_another_amg_seed_changes_the_run_only_at_round_off():
     """``isph.amg_seed`` is what an ensemble varies: after four steps of the sway scene another
     seed leaves pressures that differ (the preconditioner is another one) by no more than the
     solver tolerance allows (1e-8 relative residual; measured: 6e-12 of the peak pressure)."""
-    from solver.integrators import make_integrator
-    from solver.scenes import build_scene, load_config
-
-    pressures = []
-    for seed in (20150901, 7):
-        scene = build_scene(load_config("sway_section", ["solver=isph", "resolution.dx=0.02", f"isph.amg_seed={seed}"]))
-        integrator = make_integrator(scene)
-        t = 0.0
-        for _ in range(4):
-            t += integrator.step(t, 1.0)
-        pressures.append(scene.particles.p.copy())
+    pressures = [_pressure_and_x_after_four_sway_steps(f"isph.amg_seed={seed}")[0] for seed in (20150901, 7)]
     difference = np.abs(pressures[0] - pressures[1]).max() / np.abs(pressures[0]).max()
     assert 0.0 < difference < 1e-6, difference

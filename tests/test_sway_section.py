@@ -175,8 +175,9 @@ def test_isph_semicircle_force_phase_matches_potential_flow(isph_semicircle):
 
 
 def test_isph_sway_force_and_damping_match_potential_flow(isph_sway):
-    """ISPH at CFL 0.1 (the study's ISPH sway method), measured with the seeded AMG: force
-    amplitude +0.0%, phase -0.7 deg, b22 +0.2% (before the seed, one run gave -0.3%, -0.75 deg). At omega' = 1 the added mass is only 17% of the force (a22' = 0.145
+    """ISPH at CFL 0.1 (the study's ISPH sway method), measured here (two threads): force
+    amplitude +0.0%, phase -0.7 deg, b22 +0.2%; on one thread, as in the study, -0.3%, -0.75 deg,
+    for any of five AMG seeds (README). At omega' = 1 the added mass is only 17% of the force (a22' = 0.145
     against b22' = 0.860), so one degree of force phase moves a22' by 0.015 (10%): a22 is not
     tested here. 5% and 5 deg leave room for a T/dx = 5 section (the kernel support is half
     the draft). Before the sliver-step fix (solver.integrators.step_to) this run failed with a

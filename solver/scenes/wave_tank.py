@@ -156,12 +156,11 @@ def build(cfg) -> Scene:
         return make_particles(x, z, area=dx * dx, rho=hydrostatic_density(z, 0.0, rho0, g, c0), kind=BOUNDARY, group=group)
 
     particles = ParticleSet.concatenate([fluid, walls(np.concatenate((bx, ex)), np.concatenate((bz, ez)), FIXED_WALL_GROUP), walls(px, pz, PADDLE_GROUP)])
-    stop = math.inf
-    if cfg.wave.stop_periods is not None:
-        if not (0.0 < cfg.wave.ramp_periods <= cfg.wave.stop_periods):
-            raise ConfigError("wave.stop_periods", f"must be at least wave.ramp_periods ({cfg.wave.ramp_periods:g}), which must be > 0 so the paddle ramps down smoothly; got {cfg.wave.stop_periods:g}")
-        stop = cfg.wave.stop_periods * period
-    paddle = RampedSine(amplitude=reach, omega=omega, ramp=cfg.wave.ramp_periods * period, stop=stop)
+    stop = math.inf if cfg.wave.stop_periods is None else cfg.wave.stop_periods * period
+    try:  # RampedSine holds the rule; the scene names the field
+        paddle = RampedSine(amplitude=reach, omega=omega, ramp=cfg.wave.ramp_periods * period, stop=stop)
+    except ValueError:
+        raise ConfigError("wave.stop_periods", f"must be at least wave.ramp_periods ({cfg.wave.ramp_periods:g}), which must be > 0 so the paddle ramps down smoothly; got {cfg.wave.stop_periods:g}") from None
 
     generated = {"gauges": [ProbePoint(f"eta_{s:.2f}L", s * wavelength) for s in stations]}
     if st.profile_wavelengths is not None:
