@@ -107,15 +107,21 @@ def compare_sway(path) -> pd.DataFrame:
     beam, draft, depth = float(ds["section_beam"]), float(ds["section_draft"]), float(ds["tank_depth"])
     rho, g = float(ds["density"]), float(ds["gravity"])
     ramp, half_length = float(ds["sway_ramp_duration"]), float(ds["tank_half_length"])
+    theory = potential_flow(shape, omega, beam, draft, depth, rho=rho, g=g)
+    area = immersed_area(shape, beam, draft)
+    omega_prime, a_theory, b_theory = nondimensional(omega, theory.added_mass, theory.damping, beam, area, rho, g)
+    if ds.attrs.get("status") != "ok":
+        # a failed run (an ensemble member may fail where another seed does not) is a result, not
+        # a fit: its row keeps the grid point, the theory and the status, and no measured value
+        row = dict(shape=shape, omega=omega, omega_prime=float(omega_prime), amplitude=amplitude, amplitude_over_draft=amplitude / draft, beam=beam, draft=draft, depth=depth,
+                   a22_prime_theory=float(a_theory), b22_prime_theory=float(b_theory), note="no fit: the run did not complete (see status)")
+        return _with_run_columns(pd.DataFrame([row], columns=SWAY_COLUMNS), path, ds, config)
     t = ds["time"].values
     t_end = float(t[-1])
     to_wall = half_length - 0.5 * beam
     window = steady_window(0.0, omega, depth, ramp, reflection_distance=to_wall, t_end=t_end, g=g)
     a22, b22, fit = sway_coefficients_from_force(t, ds["force_x_section"].values, amplitude, omega, window)
-    theory = potential_flow(shape, omega, beam, draft, depth, rho=rho, g=g)
-    area = immersed_area(shape, beam, draft)
-    omega_prime, a_prime, b_prime = nondimensional(omega, a22, b22, beam, area, rho, g)
-    _, a_theory, b_theory = nondimensional(omega, theory.added_mass, theory.damping, beam, area, rho, g)
+    _, a_prime, b_prime = nondimensional(omega, a22, b22, beam, area, rho, g)
     if shape == "semicircle":
         a_exp, b_exp = (vugts_interpolated(q, float(omega_prime)) for q in ("a22_prime", "b22_prime"))
     else:
@@ -154,11 +160,18 @@ def compare_sway(path) -> pd.DataFrame:
         force_window_start=window.start, force_window_end=window.end, force_residual_rms=fit.residual_rms,
         force_first_harmonic=float(fit.amplitude[0]), note="; ".join(note),
     )
-    table = pd.DataFrame([row], columns=SWAY_COLUMNS)
+    return _with_run_columns(pd.DataFrame([row], columns=SWAY_COLUMNS), path, ds, config)
+
+
+def _with_run_columns(table: pd.DataFrame, path, ds, config: dict) -> pd.DataFrame:
+    """The run's identity, resolution, seed (ISPH's ``isph.amg_seed``; empty for WCSPH), status
+    and cost around its comparison row."""
+    solver = ds.attrs["solver"]
     table.insert(0, "run", Path(path).stem)
-    table.insert(1, "solver", ds.attrs["solver"])
-    table.insert(2, "method", method_label(ds.attrs["solver"], config))
-    table.insert(3, "draft_over_dx", draft / float(ds.attrs["dx"]))
+    table.insert(1, "solver", solver)
+    table.insert(2, "method", method_label(solver, config))
+    table.insert(3, "draft_over_dx", float(ds["section_draft"]) / float(ds.attrs["dx"]))
+    table["amg_seed"] = pd.array([config.get("isph", {}).get("amg_seed") if solver == "isph" else None], dtype="Int64")
     table["status"] = ds.attrs.get("status", "unknown")
     table["wall_time_loop_s"] = float(ds.attrs.get("wall_time_loop_s", np.nan))
     table["n_particles"] = int(ds.attrs.get("n_particles", 0))

@@ -7,7 +7,9 @@ Vugts' omega' = omega sqrt(B / (2 g)): a22 / (rho A), b22 / (rho A) sqrt(B / (2 
 immersed area, and the radiated wave amplitude over the sway amplitude (curve: far field; the
 table's theory value is at the gauge, evanescent modes included, which differs by under 1% half a
 wavelength out). The curves are ``analysis.sway_comparison.potential_flow`` at the runs' depth;
-markers are runs, by method, with the sway amplitude a/T in the legend.
+markers are runs, by method, with the sway amplitude a/T in the legend. With ``--ensemble`` (the
+CSV of ``python -m analysis.sway_ensemble``), a bar at each ensemble's grid point spans its
+members' minimum to maximum, and a grid point with failed members is labelled with how many.
 """
 
 from __future__ import annotations
@@ -44,12 +46,24 @@ def theory_curves(shape, omega_prime, beam, draft, depth):
     return {"a22_prime": np.array(a), "b22_prime": np.array(b), "radiated_amplitude_ratio": np.array(r)}
 
 
-def figure(table: pd.DataFrame, shape: str, beam: float, draft: float, depth: float, out: Path):
+def ensemble_bars(ax, ensemble: pd.DataFrame, column: str, style: dict) -> None:
+    """Min-to-max bars of each ensemble grid point; failed members counted in a label."""
+    for method, t in ensemble.groupby("method"):
+        color = style.get(method, {}).get("color", "0.3")
+        n = int(t.n_members.max())
+        ax.vlines(t.omega_prime, t[f"{column}_min"], t[f"{column}_max"], color=color, lw=3, alpha=0.35, label=f"{method}: range over {n} seeds")
+        for _, row in t[t.n_failed > 0].iterrows():
+            y = row[f"{column}_max"] if np.isfinite(row[f"{column}_max"]) else ax.get_ylim()[1]
+            ax.annotate(f"{row.n_failed:.0f}/{row.n_members:.0f} failed", (row.omega_prime, y), textcoords="offset points", xytext=(3, 4), fontsize=7, color=color)
+
+
+def figure(table: pd.DataFrame, shape: str, beam: float, draft: float, depth: float, out: Path, ensemble: pd.DataFrame | None = None):
     span = table.omega_prime
     wp = np.linspace(max(0.1, 0.8 * span.min()), 1.15 * span.max(), CURVE_POINTS)
     curves = theory_curves(shape, wp, beam, draft, depth)
     fig, axes = plt.subplots(1, 3, figsize=(13, 4))
     style = styles(table.method.unique())
+    style.update({m: st for m, st in styles(ensemble.method.unique()).items() if m not in style} if ensemble is not None else {})
     for ax, (column, label) in zip(axes, PANELS):
         ax.plot(wp, curves[column], "k-", lw=1.2, label=f"linear potential flow, h/T = {depth / draft:g}")
         if shape == "semicircle" and column != "radiated_amplitude_ratio":
@@ -61,6 +75,8 @@ def figure(table: pd.DataFrame, shape: str, beam: float, draft: float, depth: fl
             st = style[method]
             filled = amp == table.amplitude_over_draft.min()
             ax.plot(t.omega_prime, t[column], ls="none", marker=st["marker"], color=st["color"], mfc=st["color"] if filled else "none", label=f"{method}, a/T = {amp:g}")
+        if ensemble is not None:
+            ensemble_bars(ax, ensemble, column, style)
         ax.set_xlabel("$\\omega \\sqrt{B / 2g}$")
         ax.set_ylabel(label)
         ax.grid(alpha=0.3)
@@ -75,9 +91,11 @@ def figure(table: pd.DataFrame, shape: str, beam: float, draft: float, depth: fl
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m analysis.sway_figures", description="Figure of a sway study grid against potential flow (and Vugts' experiments for the semicircle).")
     parser.add_argument("table", type=Path, help="CSV of python -m analysis.sway_comparison")
+    parser.add_argument("--ensemble", type=Path, help="CSV of python -m analysis.sway_ensemble for the same grid: min-max bars")
     parser.add_argument("-o", "--output", type=Path, required=True, help="figure to write (PNG)")
     args = parser.parse_args(argv)
     table = pd.read_csv(args.table)
+    ensemble = pd.read_csv(args.ensemble) if args.ensemble else None
     if "shape" not in table:
         table["shape"] = "rectangle"
     geometry = table[["shape", "beam", "draft", "depth"]].drop_duplicates()
@@ -85,7 +103,9 @@ def main(argv=None) -> int:
         raise SystemExit(f"error: {args.table}: the runs have {len(geometry)} different section geometries; plot one at a time")
     shape = str(geometry.iloc[0]["shape"])
     beam, draft, depth = (float(geometry.iloc[0][c]) for c in ("beam", "draft", "depth"))
-    figure(table, shape, beam, draft, depth, args.output)
+    if ensemble is not None and not ensemble.empty and set(zip(ensemble["shape"], ensemble.method)) - set(zip(table["shape"], table.method)):
+        raise SystemExit(f"error: {args.ensemble}: its ensembles are not of the grid in {args.table} (another shape or method); give the ensemble table of the same grid")
+    figure(table, shape, beam, draft, depth, args.output, ensemble)
     return 0
 
 

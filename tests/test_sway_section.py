@@ -127,7 +127,9 @@ def _sway_run(tmp_path_factory, method, grid="sway"):
     assert module.main(["--method", method, "--omega-prime", "1.0", "--amplitude-over-draft", "0.1", "--draft-over-dx", "5", "--settings", yaml.safe_dump(settings), "-o", str(scene)]) == 0
     out = folder / "run.nc"
     assert main(["run", str(scene), "-o", str(out), "--no-progress"]) == 0
-    return compare_sway(out).iloc[0]
+    row = compare_sway(out).iloc[0].copy()
+    row["path"] = str(out)
+    return row
 
 
 @pytest.fixture(scope="module")
@@ -206,3 +208,36 @@ def test_wcsph_sway_force_is_within_its_coarse_resolution_error(wcsph_sway):
 @pytest.mark.xfail(strict=True, reason="WCSPH quartic h = 1.3 dx: radiated wave -39% at T/dx = 5 (-36% at 10), against ISPH's +4.3%")
 def test_wcsph_radiates_the_potential_flow_wave(wcsph_sway):
     assert abs(wcsph_sway.radiated_error) < 0.10
+
+
+def test_a_failed_ensemble_member_is_counted_and_left_out_of_the_statistics(isph_sway, tmp_path):
+    """An ensemble member that fails its health check (here: a PPE allowed one iteration, seed 7)
+    exits 3 with its output written; its comparison row keeps the grid point with NaN values, and
+    the ensemble of it and the completed grid run has two members, one failed, statistics from the
+    completed one alone."""
+    import pandas as pd
+    import yaml
+
+    from analysis import sway_ensemble
+    from analysis.sway_comparison import compare_sway
+    from solver.cli import main
+    from test_workflow import scene_generator
+
+    module, settings = scene_generator("sway_scene", "sway")
+    scene = tmp_path / "member.yaml"
+    assert module.main(["--method", "isph", "--omega-prime", "1.0", "--amplitude-over-draft", "0.1", "--draft-over-dx", "5", "--seed", "7", "--settings", yaml.safe_dump(settings), "-o", str(scene)]) == 0
+    failed = tmp_path / "member.nc"
+    assert main(["run", str(scene), "-o", str(failed), "--no-progress", "--set", "isph.ppe_max_iterations=1"]) == 3
+    row = compare_sway(failed).iloc[0]
+    assert row.status.startswith("failed") and row.amg_seed == 7 and row.omega_prime == pytest.approx(isph_sway.omega_prime)
+    assert all(pd.isna(row[q]) for q in sway_ensemble.QUANTITIES)
+
+    summary, members = tmp_path / "ensemble.csv", tmp_path / "members.csv"
+    assert sway_ensemble.main([isph_sway.path, str(failed), "-o", str(summary), "--members", str(members)]) == 0
+    table = pd.read_csv(summary)
+    assert len(table) == 1 and len(pd.read_csv(members)) == 2
+    e = table.iloc[0]
+    assert (e.n_members, e.n_failed, str(e.failed_seeds)) == (2, 1, "7")
+    assert e.force_phase_error_deg_mean == pytest.approx(isph_sway.force_phase_error_deg, abs=1e-9)
+    assert e.force_amplitude_error_min == pytest.approx(isph_sway.force_amplitude_error, abs=1e-9)
+    assert pd.isna(e.force_amplitude_error_std)  # one completed member has no spread

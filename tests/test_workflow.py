@@ -43,6 +43,14 @@ def test_snakemake_dry_run_plans_every_scene():
         assert target in log
     # a method whose name extends another's is not split at the wrong underscore
     assert "wildcards: case=sway, method=wcsph_wendland, w=1, a=0.1, r=5" in log
+    # the ISPH ensembles over isph.amg_seed: every ISPH grid point again with each extra seed
+    # (the quick study has the semicircle's; the rectangle's is in full.yaml)
+    assert "results/tables/semicircle_sway_ensemble.csv" in log and "results/tables/sway_ensemble.csv" not in log
+    for w, seed in ((0.6, 1), (1.2, 2)):
+        assert f"results/runs/semicircle_sway/isph_w{w}_a0.1_r5_s{seed}.nc" in log
+    assert "wildcards: case=semicircle_sway, method=isph, w=0.6, a=0.1, r=5, seed=1" in log
+    assert "run_sway_member" in log
+    assert "results/runs/semicircle_sway/wcsph_w0.6_a0.1_r5_s1.nc" not in log  # WCSPH has no seed
 
 
 def test_wave_scene_of_the_grid_loads_and_gives_the_steady_window(tmp_path):
@@ -146,3 +154,24 @@ def test_steepness_by_kd_overrides_one_frequency_of_the_grid():
     for settings in (full, json.loads(json.dumps(full))):
         assert module.scene({"solver": "isph"}, 0.6, 40, settings)["wave"]["steepness"] == 0.005
         assert module.scene({"solver": "isph"}, 1.0, 40, settings)["wave"]["steepness"] == full["steepness"]
+
+
+def test_sway_ensemble_member_scene_sets_only_the_seed(tmp_path):
+    """A member's scene is the grid run's scene plus isph.amg_seed; WCSPH, which has no seed, is
+    refused with the reason."""
+    import pytest
+    import yaml
+
+    from solver.scenes import load_config
+
+    module, settings = scene_generator("sway_scene", "semicircle_sway")
+    common = ["--omega-prime", "0.6", "--amplitude-over-draft", "0.1", "--draft-over-dx", "5", "--settings", yaml.safe_dump(settings)]
+    grid, member = tmp_path / "grid.yaml", tmp_path / "member.yaml"
+    assert module.main(["--method", "isph", *common, "-o", str(grid)]) == 0
+    assert module.main(["--method", "isph", *common, "--seed", "3", "-o", str(member)]) == 0
+    a, b = yaml.safe_load(grid.read_text()), yaml.safe_load(member.read_text())
+    assert b.pop("isph") == {"amg_seed": 3} and a == b
+    assert load_config(str(member)).isph.amg_seed == 3
+    with pytest.raises(SystemExit, match="has no seed"):
+        module.main(["--method", "wcsph", *common, "--seed", "3", "-o", str(tmp_path / "w.yaml")])
+    assert not (tmp_path / "w.yaml").exists()

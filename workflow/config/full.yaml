@@ -48,6 +48,12 @@ sway:  # forced sway of a floating rectangle B/T = 2 at h/T = 5 (the radiation p
   freeboard_over_draft: 1.0
   ramp_periods: 2
   window_periods: 4  # whole steady periods of the force fit
+  # ISPH's body force is sensitive to round-off away from omega' = 1 (one of four seeds moved the
+  # semicircle's force phase by 30 deg at omega' = 0.9): each ISPH grid point runs again with
+  # these isph.amg_seed, and results/tables/<case>_ensemble.csv gives the members' spread
+  ensemble:
+    methods: [isph]
+    seeds: [1, 2, 3]
 
 semicircle_sway:  # Vugts' (1968) semicircle, R = B/2 = T, in forced sway: against his experiments and potential flow
   shape: semicircle
@@ -67,3 +73,9 @@ semicircle_sway:  # Vugts' (1968) semicircle, R = B/2 = T, in forced sway: again
   freeboard_over_draft: 1.0
   ramp_periods: 2
   window_periods: 4
+  # ISPH's body force is sensitive to round-off away from omega' = 1 (one of four seeds moved the
+  # semicircle's force phase by 30 deg at omega' = 0.9): each ISPH grid point runs again with
+  # these isph.amg_seed, and results/tables/<case>_ensemble.csv gives the members' spread
+  ensemble:
+    methods: [isph]
+    seeds: [1, 2, 3]

@@ -59,3 +59,11 @@ semicircle_sway:  # Vugts' (1968) semicircle, R = B/2 = T, in forced sway: again
   freeboard_over_draft: 1.0
   ramp_periods: 2
   window_periods: 4
+  # ISPH's body force is sensitive to round-off away from omega' = 1 (one of four seeds moved the
+  # force phase by 30 deg at omega' = 0.9): each ISPH grid point runs again with these
+  # isph.amg_seed, and results/tables/semicircle_sway_ensemble.csv gives the members' spread.
+  # The rectangle's ensemble (spread 0.01 deg at omega' = 1, a/T = 0.1; 6.5 deg at a/T = 0.2) is
+  # in full.yaml: here it would add eight more ISPH runs
+  ensemble:
+    methods: [isph]
+    seeds: [1, 2]
