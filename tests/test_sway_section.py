@@ -234,10 +234,11 @@ def test_a_failed_ensemble_member_is_counted_and_left_out_of_the_statistics(isph
 
     summary, members = tmp_path / "ensemble.csv", tmp_path / "members.csv"
     assert sway_ensemble.main([isph_sway.path, str(failed), "-o", str(summary), "--members", str(members)]) == 0
-    table = pd.read_csv(summary)
+    table = pd.read_csv(summary, dtype={"seeds": str, "failed_seeds": str})
     assert len(table) == 1 and len(pd.read_csv(members)) == 2
     e = table.iloc[0]
     assert (e.n_members, e.n_failed, str(e.failed_seeds)) == (2, 1, "7")
-    assert e.force_phase_error_deg_mean == pytest.approx(isph_sway.force_phase_error_deg, abs=1e-9)
-    assert e.force_amplitude_error_min == pytest.approx(isph_sway.force_amplitude_error, abs=1e-9)
+    # the CSV keeps six significant digits
+    assert e.force_phase_error_deg_mean == pytest.approx(isph_sway.force_phase_error_deg, rel=1e-5)
+    assert e.force_amplitude_error_min == pytest.approx(isph_sway.force_amplitude_error, rel=1e-5, abs=1e-7)
     assert pd.isna(e.force_amplitude_error_std)  # one completed member has no spread
