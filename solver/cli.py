@@ -1,13 +1,16 @@
 """Command line: ``python -m solver run | scenes | bench``.
 
 Exit status: 0 a completed run, 2 bad input (nothing written), 3 a run that failed its health
-check (output written, status "failed: ..."), 130 interrupted (output written).
+check (output written, status "failed: ..."), 130 interrupted by Ctrl-C or SIGTERM (output written,
+status "interrupted").
 """
 
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
+import threading
 from pathlib import Path
 
 EXIT_BAD_INPUT = 2
@@ -66,6 +69,10 @@ def _cmd_scenes(args) -> int:
     return 0
 
 
+def _interrupt(signum, frame):
+    raise KeyboardInterrupt(f"signal {signum}")
+
+
 def _cmd_run(args) -> int:
     from .config import ConfigError
     from .scenes import build_scene, load_config
@@ -115,11 +122,19 @@ def _cmd_run(args) -> int:
         writer = RunWriter.reopen(out, scene, series, resume["data_path"], int(resume["writer_samples"]), int(resume["writer_snapshots"]), fields=integrator_class.snapshot_variables)
     else:
         writer = RunWriter(out, scene, series, command=command, fields=integrator_class.snapshot_variables)
+    # SIGTERM (a batch scheduler's time limit, a cancelled job) stops the run as Ctrl-C does: the
+    # file is written with status "interrupted" and the checkpoint kept, instead of a dead process
+    # leaving only its temporary file
+    main_thread = threading.current_thread() is threading.main_thread()  # only it may set handlers
+    previous = signal.signal(signal.SIGTERM, _interrupt) if main_thread else None
     try:
         summary = run(scene, writer, Progress(cfg.time.end) if show else None, args.checkpoint_every, resume)
     except BaseException as exc:
         writer.close(f"failed: internal error {type(exc).__name__}: {exc}")
         raise
+    finally:
+        if main_thread:
+            signal.signal(signal.SIGTERM, previous)
     writer.close(
         summary.status,
         wall_time_loop_s=summary.wall_time_loop_s,

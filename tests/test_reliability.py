@@ -55,6 +55,25 @@ def test_interrupt_writes_what_exists(tmp_path):
     assert [p.name for p in tmp_path.iterdir()] == ["int.nc"]
 
 
+def test_sigterm_writes_what_exists_like_an_interrupt(tmp_path):
+    """A batch scheduler ends a job at its time limit with SIGTERM: the run must stop as on Ctrl-C,
+    its file written and marked, not die leaving only its temporary file."""
+    out = tmp_path / "term.nc"
+    proc = subprocess.Popen([sys.executable, "-m", "solver", "run", "standing_wave", "-o", str(out), "--progress", "--set", "time.end=100"], stderr=subprocess.PIPE, text=True)
+    seen = ""
+    deadline = time.time() + 300
+    while time.time() < deadline and "steps/s" not in seen:
+        seen += proc.stderr.read(1)
+    time.sleep(0.5)
+    proc.terminate()
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    ds = xr.load_dataset(out)
+    assert ds.attrs["status"] == "interrupted"
+    assert ds.sizes["time"] >= 1 and float(ds.time[-1]) < 100
+    assert [p.name for p in tmp_path.iterdir()] == ["term.nc"]
+
+
 def test_interrupt_while_compiling_is_marked(tmp_path, monkeypatch):
     """Ctrl-C before the time loop (numba compiling) ends the run as interrupted, not a traceback."""
     from solver import timeloop
