@@ -40,19 +40,24 @@ def test_interrupt_writes_what_exists(tmp_path):
     # in the background (measured: the run went on for 120 s after the signal otherwise).
     proc = subprocess.Popen([sys.executable, "-m", "solver", "run", "standing_wave", "-o", str(out), "--progress", "--set", "time.end=100"], stderr=subprocess.PIPE, text=True,
                             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
-    # wait for the progress line: the time loop is running (however loaded the machine is)
+    _assert_stops_as_interrupted(proc, signal.SIGINT, out)
+
+
+def _assert_stops_as_interrupted(proc, signum, out):
+    """Send ``signum`` once the time loop runs (its progress line is out, however loaded the
+    machine is); the run must exit 130 with its file written, marked and alone in its folder."""
     seen = ""
     deadline = time.time() + 300
     while time.time() < deadline and "steps/s" not in seen:
         seen += proc.stderr.read(1)
     time.sleep(0.5)
-    proc.send_signal(signal.SIGINT)
+    proc.send_signal(signum)
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 130, err
     ds = xr.load_dataset(out)
     assert ds.attrs["status"] == "interrupted"
     assert ds.sizes["time"] >= 1 and float(ds.time[-1]) < 100
-    assert [p.name for p in tmp_path.iterdir()] == ["int.nc"]
+    assert [p.name for p in out.parent.iterdir()] == [out.name]
 
 
 def test_sigterm_writes_what_exists_like_an_interrupt(tmp_path):
@@ -60,18 +65,7 @@ def test_sigterm_writes_what_exists_like_an_interrupt(tmp_path):
     its file written and marked, not die leaving only its temporary file."""
     out = tmp_path / "term.nc"
     proc = subprocess.Popen([sys.executable, "-m", "solver", "run", "standing_wave", "-o", str(out), "--progress", "--set", "time.end=100"], stderr=subprocess.PIPE, text=True)
-    seen = ""
-    deadline = time.time() + 300
-    while time.time() < deadline and "steps/s" not in seen:
-        seen += proc.stderr.read(1)
-    time.sleep(0.5)
-    proc.terminate()
-    _, err = proc.communicate(timeout=120)
-    assert proc.returncode == 130, err
-    ds = xr.load_dataset(out)
-    assert ds.attrs["status"] == "interrupted"
-    assert ds.sizes["time"] >= 1 and float(ds.time[-1]) < 100
-    assert [p.name for p in tmp_path.iterdir()] == ["term.nc"]
+    _assert_stops_as_interrupted(proc, signal.SIGTERM, out)
 
 
 def test_interrupt_while_compiling_is_marked(tmp_path, monkeypatch):
