@@ -45,7 +45,7 @@ def summarise(members: pd.DataFrame) -> pd.DataFrame:
     """One row per grid point of the comparison rows ``members`` (``compare_sway`` rows, ISPH
     runs with their ``amg_seed``): member and failure counts, the seeds, and mean, sample standard
     deviation, minimum and maximum of each of ``QUANTITIES`` over the members that completed."""
-    missing = [c for c in GRID_KEYS + QUANTITIES + ["amg_seed", "status", "run"] if c not in members]
+    missing = [c for c in GRID_KEYS + QUANTITIES + ["amg_seed", "status", "run", "a22_prime_theory", "b22_prime_theory", "wall_time_loop_s"] if c not in members]
     if missing:
         raise ValueError(f"ensemble members need the sway comparison's columns; missing: {', '.join(missing)}")
     if members.amg_seed.isna().any():
@@ -62,14 +62,14 @@ def summarise(members: pd.DataFrame) -> pd.DataFrame:
         row.update(
             n_members=len(group), n_failed=int((group.status != "ok").sum()),
             seeds=" ".join(str(s) for s in sorted(seeds)), failed_seeds=" ".join(str(s) for s in sorted(seeds[group.status != "ok"])),
-            a22_prime_theory=float(group.a22_prime_theory.dropna().iloc[0]) if group.a22_prime_theory.notna().any() else np.nan,
-            b22_prime_theory=float(group.b22_prime_theory.dropna().iloc[0]) if group.b22_prime_theory.notna().any() else np.nan,
+            # the theory is the grid point's, in every member's row (failed ones included)
+            a22_prime_theory=float(group.a22_prime_theory.iloc[0]), b22_prime_theory=float(group.b22_prime_theory.iloc[0]),
         )
         for quantity in QUANTITIES:
             values = ok[quantity].to_numpy(dtype=float)
             for stat, value in _spread(values[np.isfinite(values)], quantity in ANGLES).items():
                 row[f"{quantity}_{stat}"] = value
-        row["wall_time_loop_s_mean"] = float(ok.wall_time_loop_s.mean()) if len(ok) and "wall_time_loop_s" in ok else np.nan
+        row["wall_time_loop_s_mean"] = float(ok.wall_time_loop_s.mean()) if len(ok) else np.nan
         rows.append(row)
     return pd.DataFrame(rows)
 

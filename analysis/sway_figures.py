@@ -49,7 +49,7 @@ def theory_curves(shape, omega_prime, beam, draft, depth):
 def ensemble_bars(ax, ensemble: pd.DataFrame, column: str, style: dict) -> None:
     """Min-to-max bars of each ensemble grid point; failed members counted in a label."""
     for method, t in ensemble.groupby("method"):
-        color = style.get(method, {}).get("color", "0.3")
+        color = style[method]["color"]
         n = int(t.n_members.max())
         ax.vlines(t.omega_prime, t[f"{column}_min"], t[f"{column}_max"], color=color, lw=3, alpha=0.35, label=f"{method}: range over {n} seeds")
         for _, row in t[t.n_failed > 0].iterrows():
@@ -62,8 +62,7 @@ def figure(table: pd.DataFrame, shape: str, beam: float, draft: float, depth: fl
     wp = np.linspace(max(0.1, 0.8 * span.min()), 1.15 * span.max(), CURVE_POINTS)
     curves = theory_curves(shape, wp, beam, draft, depth)
     fig, axes = plt.subplots(1, 3, figsize=(13, 4))
-    style = styles(table.method.unique())
-    style.update({m: st for m, st in styles(ensemble.method.unique()).items() if m not in style} if ensemble is not None else {})
+    style = styles(table.method.unique())  # main() checks the ensemble's methods are the table's
     for ax, (column, label) in zip(axes, PANELS):
         ax.plot(wp, curves[column], "k-", lw=1.2, label=f"linear potential flow, h/T = {depth / draft:g}")
         if shape == "semicircle" and column != "radiated_amplitude_ratio":
