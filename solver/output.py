@@ -20,6 +20,7 @@ import netCDF4
 import numpy as np
 
 from . import __version__
+from .probes import INTERPOLATION_NAMES
 
 FLUSH_EVERY = 256
 
@@ -109,11 +110,12 @@ class RunWriter:
 
         station("gauge", pr.gauge_names, {"x": pr.gauge_x})
         self._var("elevation", "f8", ("time", "gauge"), "free-surface elevation above still water level", "m", coordinates="gauge_x")
+        interpolation = INTERPOLATION_NAMES[sc.config.probes.interpolation]
         station("pressure_probe", pr.pressure_names, {"x": pr.pressure_x, "z": pr.pressure_z})
-        self._var("pressure", "f8", ("time", "pressure_probe"), "fluid pressure (gauge, Shepard-interpolated)", "Pa", coordinates="pressure_probe_x pressure_probe_z")
+        self._var("pressure", "f8", ("time", "pressure_probe"), f"fluid pressure (gauge, {interpolation})", "Pa", coordinates="pressure_probe_x pressure_probe_z")
         station("velocity_probe", pr.velocity_names, {"x": pr.velocity_x, "z": pr.velocity_z})
-        self._var("u", "f8", ("time", "velocity_probe"), "horizontal fluid velocity (Shepard-interpolated)", "m s-1", coordinates="velocity_probe_x velocity_probe_z")
-        self._var("w", "f8", ("time", "velocity_probe"), "vertical fluid velocity (Shepard-interpolated)", "m s-1", coordinates="velocity_probe_x velocity_probe_z")
+        self._var("u", "f8", ("time", "velocity_probe"), f"horizontal fluid velocity ({interpolation})", "m s-1", coordinates="velocity_probe_x velocity_probe_z")
+        self._var("w", "f8", ("time", "velocity_probe"), f"vertical fluid velocity ({interpolation})", "m s-1", coordinates="velocity_probe_x velocity_probe_z")
 
         p = sc.particles
         ds.createDimension("particle", p.n)

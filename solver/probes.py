@@ -1,11 +1,18 @@
 """Measurements at fixed points: wave gauges, pressure and velocity probes.
 
-* Point probes (pressure, velocity) use the Shepard-corrected kernel interpolation over fluid
-  particles, f(r) = sum_j V_j f_j W(r - r_j) / sum_j V_j W(r - r_j), which reproduces a constant
-  exactly everywhere and a linear field on a regular lattice's interior. Where the free surface
-  truncates the support, a field that varies with depth reads biased towards the deeper values:
-  hydrostatic pressure reads +64% high half a spacing below the surface, +11% at one spacing,
-  exact from 2h (tests/test_probes.py). Wave-tank probe columns stop 2h below the trough.
+* Point probes (pressure, velocity) fit f(r_j) ~ f0 + g . (r_j - r) to the fluid particles within
+  2h by kernel-weighted least squares (weights V_j W(r - r_j)) and read f0 (``linear``, the
+  default; moving least squares of order 1): exact for a linear field wherever the support holds
+  a non-degenerate cloud of fluid particles, including where a wall or the free surface cuts the
+  support. Dummy particles never enter (their values are the wall's, not the fluid's). Where the
+  cloud is nearly degenerate (the smallest eigenvalue of its weighted position covariance below
+  ``MIN_COVARIANCE_RATIO`` of the largest, e.g. a single row of particles) or its kernel sum is
+  below ``MIN_LINEAR_KERNEL_SUM``, the fit falls back to the Shepard mean.
+  ``shepard``: the Shepard mean alone, f(r) = sum_j V_j f_j W / sum_j V_j W, exact for a constant
+  everywhere and for a linear field only where the support is symmetric; where the surface or a
+  wall truncates the support it reads biased towards the values inside: hydrostatic pressure
+  reads +64% high half a spacing below the surface, +11% at one spacing (tests/test_probes.py),
+  and w one spacing above the bottom +20% high in the d/dx = 40 wave tanks.
 * A wave gauge samples the unnormalised kernel sum S(z) = sum_j V_j W(r - r_j) over fluid
   particles on its vertical line at spacing dx/4, scanning from the top down; the surface is the
   first height where S reaches 1/2 (linear interpolation between samples). S is 1 in the bulk and,
@@ -29,6 +36,16 @@ from .kernels import kernel_value
 from .particles import FLUID
 
 GAUGE_THRESHOLD = 0.5
+#: probe interpolation methods (scene key ``probes.interpolation``)
+INTERPOLATIONS = ("linear", "shepard")
+#: how the output's long names describe them
+INTERPOLATION_NAMES = {"linear": "kernel-weighted linear least-squares fit over fluid particles", "shepard": "Shepard kernel mean over fluid particles"}
+#: the linear fit needs a cloud spread in both directions: a single row of particles has
+#: covariance ratio 0, a half-plane cut at the probe about 0.3 (quartic, h = 1.3 dx)
+MIN_COVARIANCE_RATIO = 0.05
+#: and some fluid: below this kernel sum (1 in the bulk, 1/2 on a flat surface) the probe is at
+#: the edge of a splash and the Shepard mean is the safer reading
+MIN_LINEAR_KERNEL_SUM = 0.1
 
 
 @numba.njit(cache=True, inline="always")
@@ -39,11 +56,13 @@ def _cell_of(px, pz, xmin, zmin, ncx, ncz, cell_size):
 
 
 @numba.njit(cache=True)
-def _kernel_sums(px, pz, x, z, volume, kind, values, cell_start, xmin, zmin, ncx, ncz, cell_size, kernel, h):
-    """sum_j V_j W and sum_j V_j W f_j (for each row f of ``values``) over fluid particles."""
+def _weighted_moments(px, pz, x, z, volume, kind, values, cell_start, xmin, zmin, ncx, ncz, cell_size, kernel, h):
+    """Kernel-weighted moments over the fluid particles within 2h of (px, pz), weights
+    V_j W(r - r_j), offsets (xi, zeta) = (r_j - r) / h: sum 1, xi, zeta, xi^2, xi zeta, zeta^2 in
+    ``geometry`` and sum f, f xi, f zeta of each row f of ``values`` in ``field``."""
     nv = values.shape[0]
-    acc = np.zeros(nv)
-    s = 0.0
+    geometry = np.zeros(6)
+    field = np.zeros((3, nv))
     cx, cz = _cell_of(px, pz, xmin, zmin, ncx, ncz, cell_size)
     support2 = 4.0 * h * h
     for jz in range(max(cz - 1, 0), min(cz + 2, ncz)):
@@ -52,27 +71,67 @@ def _kernel_sums(px, pz, x, z, volume, kind, values, cell_start, xmin, zmin, ncx
             for j in range(cell_start[c], cell_start[c + 1]):
                 if kind[j] != FLUID:
                     continue
-                dx = px - x[j]
-                dz = pz - z[j]
+                dx = x[j] - px
+                dz = z[j] - pz
                 r2 = dx * dx + dz * dz
                 if r2 >= support2:
                     continue
                 wv = volume[j] * kernel_value(kernel, math.sqrt(r2), h)
-                s += wv
+                xi = dx / h  # offsets in units of h keep the moments of order one
+                zeta = dz / h
+                geometry[0] += wv
+                geometry[1] += wv * xi
+                geometry[2] += wv * zeta
+                geometry[3] += wv * xi * xi
+                geometry[4] += wv * xi * zeta
+                geometry[5] += wv * zeta * zeta
                 for m in range(nv):
-                    acc[m] += wv * values[m, j]
-    return s, acc
+                    field[0, m] += wv * values[m, j]
+                    field[1, m] += wv * values[m, j] * xi
+                    field[2, m] += wv * values[m, j] * zeta
+    return geometry, field
+
+
+@numba.njit(cache=True)
+def _point_value(geometry, field, out, k, linear):
+    """Shepard mean or weighted least-squares value of each field row into out[:, k]."""
+    s = geometry[0]
+    if s <= 0.0:
+        for m in range(field.shape[1]):
+            out[m, k] = np.nan
+        return
+    cxm = geometry[1] / s  # centroid of the weights, relative to the probe
+    czm = geometry[2] / s
+    cxx = geometry[3] / s - cxm * cxm
+    cxz = geometry[4] / s - cxm * czm
+    czz = geometry[5] / s - czm * czm
+    half_trace = 0.5 * (cxx + czz)
+    spread = math.sqrt(max(0.25 * (cxx - czz) ** 2 + cxz * cxz, 0.0))
+    lam_max = half_trace + spread
+    lam_min = half_trace - spread
+    det = cxx * czz - cxz * cxz
+    fit = linear and s >= MIN_LINEAR_KERNEL_SUM and lam_max > 0.0 and lam_min >= MIN_COVARIANCE_RATIO * lam_max
+    for m in range(field.shape[1]):
+        mean = field[0, m] / s
+        if fit:
+            cov_x = field[1, m] / s - mean * cxm
+            cov_z = field[2, m] / s - mean * czm
+            gx = (czz * cov_x - cxz * cov_z) / det
+            gz = (cxx * cov_z - cxz * cov_x) / det
+            out[m, k] = mean - gx * cxm - gz * czm
+        else:
+            out[m, k] = mean
 
 
 @numba.njit(cache=True, parallel=True)
-def interpolate(px, pz, x, z, volume, kind, values, cell_start, xmin, zmin, ncx, ncz, cell_size, kernel, h):
-    """Shepard-interpolated ``values`` (rows) at points (px, pz); NaN where no fluid is near."""
+def interpolate(px, pz, x, z, volume, kind, values, cell_start, xmin, zmin, ncx, ncz, cell_size, kernel, h, linear):
+    """``values`` (rows) at points (px, pz) from the fluid particles: the weighted linear fit
+    (``linear`` true) or the Shepard mean; NaN where no fluid is within 2h."""
     n_points = px.shape[0]
     out = np.empty((values.shape[0], n_points))
     for k in numba.prange(n_points):
-        s, acc = _kernel_sums(px[k], pz[k], x, z, volume, kind, values, cell_start, xmin, zmin, ncx, ncz, cell_size, kernel, h)
-        for m in range(values.shape[0]):
-            out[m, k] = acc[m] / s if s > 0.0 else np.nan
+        geometry, field = _weighted_moments(px[k], pz[k], x, z, volume, kind, values, cell_start, xmin, zmin, ncx, ncz, cell_size, kernel, h)
+        _point_value(geometry, field, out, k, linear)
     return out
 
 
@@ -87,7 +146,8 @@ def gauge_elevations(gx, z_low, z_high, spacing, x, z, volume, kind, cell_start,
         above = 0.0
         for m in range(n_samples):
             zs = z_high - m * spacing
-            s, _ = _kernel_sums(gx[k], zs, x, z, volume, kind, empty, cell_start, xmin, zmin, ncx, ncz, cell_size, kernel, h)
+            geometry, _ = _weighted_moments(gx[k], zs, x, z, volume, kind, empty, cell_start, xmin, zmin, ncx, ncz, cell_size, kernel, h)
+            s = geometry[0]
             if s >= GAUGE_THRESHOLD:
                 if m == 0:
                     out[k] = zs

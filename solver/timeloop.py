@@ -79,6 +79,7 @@ class Sampler:
         self.kernel = kernel_id(scene.config.kernel)
         self.h = scene.h
         self.z_low = scene.bounds[2]
+        self.linear_probes = scene.config.probes.interpolation == "linear"
         self.force_moment = lattice_gradient_moment(self.kernel, scene.config.resolution.h_over_dx) if scene.force_groups else 1.0
 
     def values(self, p: ParticleSet):
@@ -89,8 +90,8 @@ class Sampler:
         grid = (self.nl.cell_start, xmin, zmin, ncx, ncz, self.nl.radius, self.kernel, self.h)
         top = float(p.z[p.kind == FLUID].max()) + 2.0 * self.h  # nothing above the support of the top particle
         elevation = gauge_elevations(pr.gauge_x, self.z_low, top, 0.25 * self.scene.dx, *args, *grid)
-        pressure = interpolate(pr.pressure_x, pr.pressure_z, *args, p.p[None, :], *grid)[0]
-        uw = interpolate(pr.velocity_x, pr.velocity_z, *args, np.vstack((p.u, p.w)), *grid)
+        pressure = interpolate(pr.pressure_x, pr.pressure_z, *args, p.p[None, :], *grid, self.linear_probes)[0]
+        uw = interpolate(pr.velocity_x, pr.velocity_z, *args, np.vstack((p.u, p.w)), *grid, self.linear_probes)
         fluid = p.kind == FLUID
         ke = 0.5 * float(np.sum(p.mass[fluid] * (p.u[fluid] ** 2 + p.w[fluid] ** 2)))
         series = {name: d.compute(p) for name, d in self.scene.diagnostics.items()}

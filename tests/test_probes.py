@@ -1,4 +1,4 @@
-"""Wave gauges and Shepard point probes (solver/probes.py) on lattices with known answers.
+"""Wave gauges and point probes, Shepard and linear (solver/probes.py), on lattices with known answers.
 
 Units: dx = 0.01 m, h = 1.3 dx (the project's default), quartic kernel, neighbour skin 0.2 h (the
 WCSPH default). The probes are called exactly as ``timeloop.Sampler.values`` calls them: gauges
@@ -58,11 +58,11 @@ def gauges(p, nl, gx):
     return gauge_elevations(np.asarray(gx, dtype=np.float64), float(p.z.min()), top, 0.25 * DX, p.x, p.z, p.mass / p.rho, p.kind, *_grid(nl))
 
 
-def interp(p, nl, px, pz, values):
-    """As Sampler.values: (px, pz, x, z, volume, kind, values[rows, n], *grid) -> [rows, points]."""
+def interp(p, nl, px, pz, values, linear=False):
+    """As Sampler.values: (px, pz, x, z, volume, kind, values[rows, n], *grid, linear) -> [rows, points]."""
     px = np.asarray(px, dtype=np.float64)
     pz = np.asarray(pz, dtype=np.float64)
-    return interpolate(px, pz, p.x, p.z, p.mass / p.rho, p.kind, np.atleast_2d(values), *_grid(nl))
+    return interpolate(px, pz, p.x, p.z, p.mass / p.rho, p.kind, np.atleast_2d(values), *_grid(nl), linear)
 
 
 # gauge positions: interior (on a column, between columns, arbitrary), and 2 to 2.5 dx from a wall
@@ -142,15 +142,17 @@ def test_gauge_without_fluid_under_it_is_nan():
 # Shepard point interpolation
 
 
-def test_constant_is_exact_everywhere():
+@pytest.mark.parametrize("linear", [False, True], ids=["shepard", "linear"])
+def test_constant_is_exact_everywhere(linear):
     # Shepard normalisation: exact for a constant wherever any fluid is within 2h, including at
     # walls and the surface; dummy values (set absurd) must not enter. Measured 5.6e-16 relative.
+    # The linear fit reproduces a constant too (its gradient is zero to round-off).
     p = tank(with_walls=True)
     nl = built(p)
     v = np.where(p.kind == FLUID, 3.7, 1e6)
     rng = np.random.default_rng(0)
     px, pz = rng.uniform(0.0, L, 300), rng.uniform(-D, 0.0, 300)
-    out = interp(p, nl, px, pz, np.vstack((v, -2.0 * v)))
+    out = interp(p, nl, px, pz, np.vstack((v, -2.0 * v)), linear)
     assert out.shape == (2, 300)
     np.testing.assert_allclose(out[0], 3.7, rtol=1e-12, atol=0)
     np.testing.assert_allclose(out[1], -7.4, rtol=1e-12, atol=0)
@@ -227,8 +229,80 @@ def test_permutation_invariance():
         if shuffle:
             p.permute(rng.permutation(p.n))
         nl = built(p)
-        results.append((gauges(p, nl, gx), interp(p, nl, px, pz, np.vstack((p.p, p.u)))))
-    (e0, v0), (e1, v1) = results
+        values = np.vstack((p.p, p.u))
+        results.append((gauges(p, nl, gx), interp(p, nl, px, pz, values), interp(p, nl, px, pz, values, linear=True)))
+    (e0, v0, l0), (e1, v1, l1) = results
     assert np.isfinite(e0).sum() > 20 and np.isfinite(v0).sum() > 200  # mostly wet probes
     np.testing.assert_allclose(e1, e0, rtol=0, atol=1e-12, equal_nan=True)
     np.testing.assert_allclose(v1, v0, rtol=1e-12, atol=1e-12, equal_nan=True)
+    np.testing.assert_allclose(l1, l0, rtol=1e-10, atol=1e-10, equal_nan=True)
+
+
+# ---------------------------------------------------------------------------------------------
+# Linear (moving least squares) point interpolation, the default
+
+
+def test_linear_fit_is_exact_for_a_linear_field_up_to_walls_and_the_surface():
+    # The fit's weights reproduce 1, x and z by construction, so a linear field is exact wherever
+    # the cloud is not degenerate: at random points over the whole fluid region, including the
+    # corners, one spacing from the walls and half a spacing under the surface, where Shepard is
+    # biased (asserted alongside, so the test cannot pass on a symmetric support). Measured max
+    # error 8e-15 on values of order 5 (Shepard: 0.72 |grad f| dx); tolerance 1e-10.
+    p = tank(with_walls=True)
+    nl = built(p)
+    a, b, c = 2.0, 5.0, -7.0
+    lin = a + b * p.x + c * p.z
+    rng = np.random.default_rng(3)
+    px = np.r_[rng.uniform(0.0, L, 400), np.full(5, 0.5 * DX), np.linspace(0.05, 0.35, 5)]
+    pz = np.r_[rng.uniform(-D, 0.0, 400), np.linspace(-D, 0.0, 5), np.full(5, -0.5 * DX)]
+    exact = a + b * px + c * pz
+    err = interp(p, nl, px, pz, lin, linear=True)[0] - exact
+    assert np.max(np.abs(err)) < 1e-10, np.max(np.abs(err))
+    shepard_err = interp(p, nl, px, pz, lin)[0] - exact
+    assert np.max(np.abs(shepard_err)) > 0.1 * np.hypot(b, c) * DX  # the cut supports are really there
+
+
+@pytest.mark.parametrize("depth", [0.5, 1.0, 2.0])
+def test_linear_fit_reads_hydrostatic_pressure_under_the_surface(depth):
+    # rho g |z| under a flat surface (top row at dx/2): Shepard reads +64 % / +11 % high at 0.5 /
+    # 1 dx (test above); the fit is exact to round-off (measured 6e-16 relative)
+    p = tank(with_walls=True)
+    nl = built(p)
+    pressure = RHO0 * G * np.maximum(-p.z, 0.0)
+    px = np.linspace(0.1, 0.3, 41)
+    out = interp(p, nl, px, np.full_like(px, -depth * DX), pressure, linear=True)[0]
+    np.testing.assert_allclose(out / (RHO0 * G * depth * DX), 1.0, rtol=0, atol=1e-10)
+
+
+def test_linear_fit_falls_back_to_shepard_on_a_degenerate_cloud():
+    # a single row of fluid particles: no vertical spread, so no vertical gradient can be fitted;
+    # the fit must return the Shepard mean (bit for bit) rather than divide by a zero determinant
+    x = np.arange(0.5, 40.0) * DX
+    p = fluid(x, np.zeros_like(x))
+    nl = built(p)
+    v = np.sin(p.x / (7 * DX)) + 3.0
+    px = np.linspace(0.05, 0.35, 13)
+    pz = np.full_like(px, 0.3 * DX)
+    lin, shep = interp(p, nl, px, pz, v, linear=True)[0], interp(p, nl, px, pz, v)[0]
+    assert np.all(np.isfinite(lin))
+    np.testing.assert_array_equal(lin, shep)
+
+
+def test_linear_fit_error_on_a_curved_field_is_second_order():
+    # f = cos(k x) cosh(k (z + D)) (a potential-flow field) sampled half a spacing under the
+    # surface: the fit's error is the truncated quadratic term, O((k h)^2) relative; it must fall
+    # about fourfold when the wavelength doubles. Measured errors (k = 2 pi / 20 dx and 2 pi /
+    # 40 dx, field of order 1) 2.5e-2 and 6.8e-3 (ratio 3.6; Shepard 9.4e-2 and 4.9e-2, first
+    # order); asserted ratio 3 to 5, finer error < 1e-2.
+    p = tank(with_walls=True)
+    nl = built(p)
+    errs = []
+    for wavelength in (20 * DX, 40 * DX):
+        k = 2 * np.pi / wavelength
+        f = lambda x, z: np.cos(k * x) * np.cosh(k * (z + D)) / np.cosh(k * D)  # noqa: E731
+        px = np.linspace(0.1, 0.3, 41)
+        pz = np.full_like(px, -0.5 * DX)
+        out = interp(p, nl, px, pz, f(p.x, p.z), linear=True)[0]
+        errs.append(np.max(np.abs(out - f(px, pz))))
+    assert 3.0 < errs[0] / errs[1] < 5.0, errs
+    assert errs[1] < 1e-2, errs

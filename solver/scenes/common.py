@@ -17,6 +17,7 @@ from ..config import REQUIRED, ConfigError, Field, Section
 from ..geometry import box_walls, hydrostatic_density
 from ..kernels import KERNEL_IDS
 from ..particles import BOUNDARY, FIXED_WALL_GROUP, FLUID, FLUID_GROUP, ParticleSet, make_particles
+from ..probes import INTERPOLATIONS
 
 SOLVERS = ("wcsph", "isph")
 
@@ -86,8 +87,9 @@ def common_schema(scene_name: str) -> dict:
         },
         "probes": {
             "gauges": Field([], "wave gauges: free-surface elevation on a vertical line", "records", item=GAUGE),
-            "pressure": Field([], "pressure probes (kernel-interpolated, Shepard-corrected)", "records", item=POINT_PROBE),
-            "velocity": Field([], "velocity probes (kernel-interpolated, Shepard-corrected)", "records", item=POINT_PROBE),
+            "pressure": Field([], "pressure probes (kernel-interpolated from the fluid particles, see interpolation)", "records", item=POINT_PROBE),
+            "velocity": Field([], "velocity probes (kernel-interpolated from the fluid particles, see interpolation)", "records", item=POINT_PROBE),
+            "interpolation": Field("linear", "point-probe interpolation: linear (kernel-weighted least-squares fit, exact for a linear field where a wall or the free surface cuts the support) or shepard (kernel mean, biased towards the inside there: +11% on hydrostatic pressure one spacing below the surface)", str, choices=INTERPOLATIONS),
         },
     }
 
