@@ -3,8 +3,15 @@
 Input: the CSV of ``python -m analysis.wave_tank`` over all runs of the grid. Output:
 
 * ``summary``: one row per run: first-harmonic height and phase error at the gauge one wavelength
-  from the paddle (``REFERENCE_GAUGE``), the largest velocity and dynamic-pressure amplitude errors
-  over the probe column, the height decay per wavelength, run time and size;
+  from the paddle (``REFERENCE_GAUGE``) and the worst of each over the gauges one to two
+  wavelengths out, the largest velocity and dynamic-pressure amplitude errors over the probe
+  column, pointwise (relative to the theory at that depth) and as a profile (the largest
+  deviation over the column relative to the column's largest theoretical amplitude), the height
+  decay per wavelength, whether the run meets issue #4's targets (``TARGETS``: worst height and
+  phase at one to two wavelengths, profile errors), run time and size. The profile measure is
+  the one the target is checked on: the pointwise error divides by the amplitude itself, which
+  goes to zero for w at the bottom (2.5% of the column's largest at the probe one spacing above
+  the bottom at kd = 1, d/dx = 40), where it measures the probe's position more than the flow;
 * ``figure``: three panels: height error at one wavelength against kd for each method (solver and
   discretisation) and resolution; the u, w and dynamic-pressure amplitude profiles against linear theory for the run
   named by ``--profile-kd`` at the finest resolution; error against loop wall time (kd fixed,
@@ -26,6 +33,9 @@ import pandas as pd  # noqa: E402
 from analysis.outputs import save_figure, write_csv  # noqa: E402
 
 REFERENCE_GAUGE = "eta_1.00L"
+#: issue #4: first-harmonic height within 3% and phase within 10 deg at the gauges one to two
+#: wavelengths from the paddle, u, w and dynamic-pressure amplitude profiles within 5%
+TARGETS = dict(height=0.03, phase_deg=10.0, profile=0.05, gauges_wavelengths=(1.0, 2.0))
 MARKERS = {"isph": "o", "wcsph": "s"}
 COLOURS = {"isph": "tab:blue", "wcsph": "tab:red"}
 EXTRA_COLOURS = ("tab:orange", "tab:purple", "tab:green", "tab:brown")
@@ -41,6 +51,16 @@ def styles(methods) -> dict:
     return out
 
 
+def gauge_wavelengths(probe: str) -> float:
+    """x/L of a generated gauge from its name ("eta_1.50L" -> 1.5); NaN for any other probe."""
+    if probe.startswith("eta_") and probe.endswith("L"):
+        try:
+            return float(probe[4:-1])
+        except ValueError:
+            pass
+    return np.nan
+
+
 def summary(table: pd.DataFrame) -> pd.DataFrame:
     rows = []
     for run, t in table.groupby("run", sort=True):
@@ -52,14 +72,35 @@ def summary(table: pd.DataFrame) -> pd.DataFrame:
             e = t[t.quantity == q].amplitude_error.dropna()
             return float(e.iloc[np.argmax(np.abs(e.values))]) if len(e) else np.nan
 
-        rows.append(dict(
+        def worst_of(values):
+            v = values.dropna()
+            return float(v.iloc[np.argmax(np.abs(v.values))]) if len(v) else np.nan
+
+        first_harmonic = t[(t.quantity == "elevation") & (t.harmonic == 1)]
+        lo, hi = TARGETS["gauges_wavelengths"]
+        far = first_harmonic[first_harmonic.probe.map(gauge_wavelengths).between(lo - 1e-9, hi + 1e-9)]
+        row = dict(
             run=run, solver=first.solver, method=first.method, kd=first.kd, steepness=first.steepness, d_over_dx=first.d_over_dx,
             height_error_1L=float(gauge.amplitude_error.iloc[0]) if len(gauge) else np.nan,
             phase_error_deg_1L=float(gauge.phase_error_deg.iloc[0]) if len(gauge) else np.nan,
+            worst_height_error_1to2L=worst_of(far.amplitude_error), worst_phase_error_deg_1to2L=worst_of(far.phase_error_deg),
             worst_u_error=worst("u"), worst_w_error=worst("w"), worst_dynamic_pressure_error=worst("dynamic_pressure"),
             height_decay_per_wavelength=float(decay.amplitude.iloc[0]) if len(decay) else np.nan,
             wall_time_loop_s=first.wall_time_loop_s, n_particles=first.n_particles, status=first.status,
-        ))
+        )
+        for q in ("u", "w", "dynamic_pressure"):
+            r = t[t.quantity == q].dropna(subset=["amplitude", "amplitude_theory"])
+            scale = r.amplitude_theory.abs().max() if len(r) else np.nan
+            row[f"{q}_profile_error"] = float(np.max(np.abs(r.amplitude - r.amplitude_theory)) / scale) if len(r) and scale > 0 else np.nan
+        profiles = [row[f"{q}_profile_error"] for q in ("u", "w", "dynamic_pressure")]
+        checks = dict(
+            meets_height_target=abs(row["worst_height_error_1to2L"]) <= TARGETS["height"],
+            meets_phase_target=abs(row["worst_phase_error_deg_1to2L"]) <= TARGETS["phase_deg"],
+            meets_profile_target=all(abs(e) <= TARGETS["profile"] for e in profiles),
+        )
+        # a missing measurement (NaN) meets no target; a failed run meets none either
+        row.update({k: bool(v) and first.status == "ok" for k, v in checks.items()})
+        rows.append(row)
     return pd.DataFrame(rows)
 
 
