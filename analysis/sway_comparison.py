@@ -82,8 +82,11 @@ SWAY_COLUMNS = [
     "a22_prime", "a22_prime_theory", "a22_error", "b22_prime", "b22_prime_theory", "b22_error",
     "a22_prime_experiment", "b22_prime_experiment", "a22_error_experiment", "b22_error_experiment",
     "radiated_amplitude_ratio", "radiated_amplitude_ratio_theory", "radiated_error",
-    "force_amplitude_error", "force_phase_error_deg", "force_window_start", "force_window_end", "force_residual_rms", "force_first_harmonic", "note",
+    "force_amplitude_error", "force_phase_error_deg", "force_window_start", "force_window_end", "force_residual_rms", "force_first_harmonic",
+    "force_estimate", "pair_force_amplitude_error", "pair_force_phase_error_deg", "surface_force_amplitude_error", "surface_force_phase_error_deg", "note",
 ]
+#: the two estimates of the body force a run records besides its own (solver.body_force)
+FORCE_ESTIMATES = ("pair", "surface")
 
 
 def compare_sway(path) -> pd.DataFrame:
@@ -147,6 +150,16 @@ def compare_sway(path) -> pd.DataFrame:
     # against theory's F1 = a omega^2 a22 sin - a omega b22 cos, i.e. C = -a omega b22 - i a omega^2 a22
     force_theory = -amplitude * omega * theory.damping - 1j * amplitude * omega**2 * theory.added_mass
     force_sph = fit.complex_amplitude[0]
+    # both estimates, where the run recorded them (runs before 2026-12-15 hold the pair reaction only)
+    estimates, primary = {}, "pair"
+    for estimate in FORCE_ESTIMATES:
+        name = f"{estimate}_force_x_section"
+        if name in ds:
+            if np.array_equal(ds[name].values, ds["force_x_section"].values):
+                primary = estimate  # the series the run's own force is
+            c = sway_coefficients_from_force(t, ds[name].values, amplitude, omega, window)[2].complex_amplitude[0]
+            estimates[f"{estimate}_force_amplitude_error"] = float(abs(c) / abs(force_theory) - 1.0)
+            estimates[f"{estimate}_force_phase_error_deg"] = float(np.degrees(np.angle(c / force_theory)))
     row = dict(
         shape=shape, omega=omega, omega_prime=float(omega_prime), amplitude=amplitude, amplitude_over_draft=amplitude / draft,
         beam=beam, draft=draft, depth=depth,
@@ -158,7 +171,8 @@ def compare_sway(path) -> pd.DataFrame:
         force_amplitude_error=float(abs(force_sph) / abs(force_theory) - 1.0),
         force_phase_error_deg=float(np.degrees(np.angle(force_sph / force_theory))),
         force_window_start=window.start, force_window_end=window.end, force_residual_rms=fit.residual_rms,
-        force_first_harmonic=float(fit.amplitude[0]), note="; ".join(note),
+        force_first_harmonic=float(fit.amplitude[0]),
+        force_estimate=primary, **estimates, note="; ".join(note),
     )
     return _with_run_columns(pd.DataFrame([row], columns=SWAY_COLUMNS), path, ds, config)
 

@@ -1,6 +1,6 @@
-"""Hydrodynamic force on a rigid group of boundary particles (a forced body).
+"""Hydrodynamic force on a rigid group of boundary particles (a forced body), two estimates.
 
-The force on dummy particle b is the reaction to the pressure force it exerts on its fluid
+**Pair reaction** (``group_force_x``). The force on dummy particle b is the reaction to the pressure force it exerts on its fluid
 neighbours in the symmetric pair form,
 
     f_b = -sum_i m_b m_i (p_b + p_i) / (rho_b rho_i) grad_b W_bi,
@@ -24,6 +24,19 @@ the vertical force would miss the reference's buoyancy, which is why only the ho
 is computed.
 
 Only the group's particles are visited (``members``), in parallel, each writing its own slot.
+
+**Surface pressure** (``surface_force``): F = -sum_k p_k n_k ds_k over quadrature points of the
+body's wetted staircase (``solver.geometry.lattice_boundary_faces``, moved with the body), the
+pressure extrapolated to each point from the fluid by the wall model's own rule
+(``solver.probes.wall_pressures``). It is the definition of the force in potential-flow theory
+and what a pressure-sensing body would read, and it needs no pairwise momentum exchange. The
+pair reaction samples the pressure over a band about 2h wide on either side of the face: where
+the pressure's phase changes across that band (the radiated wave travels about 6 deg per
+centimetre at omega' = 1 for the B = 0.2 m section) the pair sum lags the face's pressure. In
+ISPH's rectangle sway at T/dx = 5 the two estimates of the same run differ by 13 deg
+(README, "The sway radiation problem"). For WCSPH the pair reaction is the momentum the solver
+itself exchanges between body and fluid; for ISPH, whose fluid sees a renormalised gradient with
+no pairwise counterpart, the surface pressure is the consistent estimate.
 """
 
 import math
@@ -33,6 +46,7 @@ import numpy as np
 
 from .kernels import kernel_gradient_factor
 from .particles import FLUID
+from .probes import wall_pressures
 
 
 @numba.njit(cache=True, parallel=True, fastmath={"reassoc", "contract"})
@@ -62,3 +76,16 @@ def group_force_x(particles, group: int, pressure, start, index, kernel: int, h:
     fx = np.zeros(members.shape[0])
     member_forces_x(members, p.x, p.z, pressure, p.rho, p.mass, p.kind, start, index, kernel, h, fx)
     return float(fx.sum()) / moment
+
+
+def surface_force(surface, displacement, acceleration, particles, rho0: float, gravity: float, grid, h: float) -> tuple[float, float]:
+    """(F_x, F_z) in N per metre of span from the pressure on ``surface`` (a ``BodySurface`` in the
+    body's rest position) with the body displaced by ``displacement`` and accelerating at
+    ``acceleration`` (both (x, z)); ``grid`` is (cell_start, xmin, zmin, ncx, ncz, cell_size)
+    of the particles' current cell sort."""
+    p = particles
+    px = surface.x + displacement[0]
+    pz = surface.z + displacement[1]
+    pressure = wall_pressures(px, pz, float(acceleration[0]), float(acceleration[1]), rho0, gravity, p.x, p.z, p.mass / p.rho, p.kind, p.p, *grid, h)
+    weights = pressure * surface.length
+    return -float(np.dot(weights, surface.nx)), -float(np.dot(weights, surface.nz))

@@ -79,3 +79,38 @@ def hydrostatic_density(z, surface_level, rho0, gravity, sound_speed, gamma=7.0)
     depth = np.maximum(np.asarray(surface_level) - np.asarray(z), 0.0)
     b = rho0 * sound_speed**2 / gamma
     return rho0 * (1.0 + rho0 * gravity * depth / b) ** (1.0 / gamma)
+
+
+def lattice_boundary_faces(x, z, inside, dx, subdivisions=4):
+    """The faces between a body's lattice cells and the cells around them, as quadrature points.
+
+    ``x, z`` are cell centres of a lattice of spacing ``dx`` and ``inside`` marks the body's
+    cells. Every side of an inside cell whose neighbour across it is not an inside cell is a
+    boundary face (the staircase a lattice-built body presents to the fluid, which lies half a
+    spacing from the outermost body particles). Each face is split into ``subdivisions`` equal
+    parts; returns their midpoints, outward unit normals and lengths, so that sum f n ds is the
+    midpoint rule for the surface integral of f n over the staircase. A closed staircase has
+    sum n ds = 0.
+    """
+    x, z, inside = np.asarray(x, dtype=float), np.asarray(z, dtype=float), np.asarray(inside, dtype=bool)
+    ix = np.rint((x - x.min()) / dx).astype(np.int64)
+    iz = np.rint((z - z.min()) / dx).astype(np.int64)
+    body = set(zip(ix[inside].tolist(), iz[inside].tolist()))
+    n = int(subdivisions)
+    offsets = ((np.arange(n) + 0.5) / n - 0.5) * dx
+    px, pz, nx, nz = [], [], [], []
+    for cx, cz, i, k in zip(x[inside], z[inside], ix[inside], iz[inside]):
+        for ex, ez in ((1, 0), (-1, 0), (0, 1), (0, -1)):
+            if (int(i) + ex, int(k) + ez) in body:
+                continue
+            # face centre, then points along the face (perpendicular to its normal)
+            fx, fz = cx + 0.5 * dx * ex, cz + 0.5 * dx * ez
+            px.append(fx + offsets * abs(ez))
+            pz.append(fz + offsets * abs(ex))
+            nx.append(np.full(n, float(ex)))
+            nz.append(np.full(n, float(ez)))
+    if not px:
+        empty = np.zeros(0)
+        return empty, empty.copy(), empty.copy(), empty.copy(), empty.copy()
+    px, pz, nx, nz = (np.concatenate(a) for a in (px, pz, nx, nz))
+    return px, pz, nx, nz, np.full(px.shape[0], dx / n)

@@ -32,7 +32,7 @@ import math
 import numba
 import numpy as np
 
-from .kernels import kernel_value
+from .kernels import WENDLAND_C2, kernel_value
 from .particles import FLUID
 
 GAUGE_THRESHOLD = 0.5
@@ -132,6 +132,29 @@ def interpolate(px, pz, x, z, volume, kind, values, cell_start, xmin, zmin, ncx,
     for k in numba.prange(n_points):
         geometry, field = _weighted_moments(px[k], pz[k], x, z, volume, kind, values, cell_start, xmin, zmin, ncx, ncz, cell_size, kernel, h)
         _point_value(geometry, field, out, k, linear)
+    return out
+
+
+@numba.njit(cache=True, parallel=True)
+def wall_pressures(px, pz, wall_ax, wall_az, rho0, gravity, x, z, volume, kind, p, cell_start, xmin, zmin, ncx, ncz, cell_size, h):
+    """Pressure at points (px, pz) on the face of a wall moving with acceleration (wall_ax, wall_az),
+    extrapolated from the fluid as the dummy particles' pressure is (``solver.walls``, Adami et
+    al. 2012): the Wendland-weighted mean of p_f + rho0 (g - a_w) . (r - r_f), the momentum
+    equation's normal pressure gradient at a wall the fluid moves with. Exact for hydrostatic
+    pressure and for the pressure of a rigidly accelerating fluid. Clipped at 0 (the gauge
+    pressure of the air: a point above the local free surface extrapolates below it); 0 where no
+    fluid is within 2h."""
+    n_points = px.shape[0]
+    out = np.zeros(n_points)
+    values = p.reshape((1, p.shape[0]))
+    for k in numba.prange(n_points):
+        geometry, field = _weighted_moments(px[k], pz[k], x, z, volume, kind, values, cell_start, xmin, zmin, ncx, ncz, cell_size, WENDLAND_C2, h)
+        s = geometry[0]
+        if s <= 0.0:
+            continue
+        # sum w (r_k - r_f) = -h sum w (xi, zeta)
+        value = field[0, 0] / s + rho0 * (wall_ax * h * geometry[1] + (gravity + wall_az) * h * geometry[2]) / s
+        out[k] = max(value, 0.0)
     return out
 
 

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import HealthError
-from .body_force import group_force_x
+from .body_force import group_force_x, surface_force
 from .integrators import make_integrator
 from .kernels import kernel_id, lattice_gradient_moment
 from .particles import FLUID, ParticleSet
@@ -60,13 +60,35 @@ class Progress:
         self.stream.write("\n")
 
 
-def force_series_name(body: str) -> str:
-    return f"force_x_{body}"
+def force_series_name(body: str, estimate: str | None = None) -> str:
+    """``force_x_<body>``: the scene's force estimate (``primary_force_estimate``); with
+    ``estimate`` ("pair" or "surface"), that estimate's own series."""
+    return f"force_x_{body}" if estimate is None else f"{estimate}_force_x_{body}"
+
+
+#: what each estimate is (solver.body_force)
+FORCE_ESTIMATES = {
+    "pair": "pair-pressure reaction on the body's dummy particles",
+    "surface": "surface pressure integral over the body's wetted staircase",
+}
+
+
+def primary_force_estimate(scene, body: str) -> str:
+    """WCSPH's pair reaction is the momentum it exchanges with the body; ISPH has no pairwise
+    exchange, so its force is the surface pressure integral where the body has a surface."""
+    return "surface" if scene.config.solver == "isph" and body in scene.force_surfaces else "pair"
 
 
 def force_series(scene) -> dict[str, tuple[str, str]]:
     """Series metadata (long_name, units) of the body forces a scene records."""
-    return {force_series_name(b): (f"horizontal hydrodynamic force on the {b} per metre of span (pair-pressure reaction, solver.body_force)", "N m-1") for b in scene.force_groups}
+    out = {}
+    for b in scene.force_groups:
+        primary = primary_force_estimate(scene, b)
+        out[force_series_name(b)] = (f"horizontal hydrodynamic force on the {b} per metre of span ({FORCE_ESTIMATES[primary]}, solver.body_force)", "N m-1")
+        if b in scene.force_surfaces:
+            for estimate, what in FORCE_ESTIMATES.items():
+                out[force_series_name(b, estimate)] = (f"horizontal hydrodynamic force on the {b} per metre of span: {what} (solver.body_force)", "N m-1")
+    return out
 
 
 class Sampler:
@@ -81,8 +103,9 @@ class Sampler:
         self.z_low = scene.bounds[2]
         self.linear_probes = scene.config.probes.interpolation == "linear"
         self.force_moment = lattice_gradient_moment(self.kernel, scene.config.resolution.h_over_dx) if scene.force_groups else 1.0
+        self.paths = {m.group: m.path for m in scene.motions}
 
-    def values(self, p: ParticleSet):
+    def values(self, p: ParticleSet, t: float):
         pr = self.scene.probes
         volume = p.mass / p.rho
         xmin, zmin, ncx, ncz = self.nl.grid
@@ -99,7 +122,16 @@ class Sampler:
         if self.scene.force_groups:
             pair_pressure = self.integrator.force_pressure()
             for body, group in self.scene.force_groups.items():
-                series[force_series_name(body)] = group_force_x(p, group, pair_pressure, self.nl.start, self.nl.index, self.kernel, self.h, self.force_moment)
+                forces = {"pair": group_force_x(p, group, pair_pressure, self.nl.start, self.nl.index, self.kernel, self.h, self.force_moment)}
+                surface = self.scene.force_surfaces.get(body)
+                if surface is not None:
+                    path = self.paths.get(surface.group)
+                    moved = path.displacement(t) if path is not None else (0.0, 0.0)
+                    accelerating = path.acceleration(t) if path is not None else (0.0, 0.0)
+                    forces["surface"] = surface_force(surface, moved, accelerating, p, self.scene.rho0, self.scene.gravity, (self.nl.cell_start, xmin, zmin, ncx, ncz, self.nl.radius), self.h)[0]
+                    for estimate, value in forces.items():
+                        series[force_series_name(body, estimate)] = value
+                series[force_series_name(body)] = forces[primary_force_estimate(self.scene, body)]
         return ke, elevation, pressure, uw[0], uw[1], series
 
 
@@ -141,7 +173,7 @@ def warm_up(scene) -> float:
     small.particles.pid = np.arange(take.shape[0], dtype=np.int64)
     integrator = make_integrator(small)
     integrator.step(0.0, 1e-9)
-    Sampler(small, integrator).values(small.particles)
+    Sampler(small, integrator).values(small.particles, 0.0)
     return time.perf_counter() - t0
 
 
@@ -186,7 +218,7 @@ def run(scene, writer, progress: Progress | None = None, checkpoint_every: float
         while True:
             if t >= next_sample - 1e-12 or t >= t_end - 1e-12:
                 check_health(p, scene.bounds, t, scene.rho0)
-                writer.sample(t, steps, dt, *sampler.values(p))
+                writer.sample(t, steps, dt, *sampler.values(p, t))
                 next_sample = interval * (math.floor(t / interval + 1e-9) + 1)
             if snap_interval is not None and t >= next_snapshot - 1e-12:
                 writer.snapshot(t, p, integrator.snapshot_fields())

@@ -93,6 +93,62 @@ def test_body_force_is_the_hydrostatic_thrust_on_a_wall(kernel, h_over_dx, dx):
     assert fx == pytest.approx(0.5 * sc.rho0 * sc.gravity * depth**2, rel=1e-3)
 
 
+def test_lattice_faces_of_a_box_are_its_sides():
+    # a 4 x 3 block of cells: perimeter 14 dx, each side's points on it with the outward normal,
+    # and the staircase closed (sum n ds = 0)
+    from solver.geometry import fill_rectangle, lattice_boundary_faces
+    dx = 0.01
+    x, z = fill_rectangle(-0.02, 0.02, -0.03, 0.0, dx)
+    px, pz, nx, nz, ds = lattice_boundary_faces(x, z, np.ones_like(x, dtype=bool), dx, subdivisions=4)
+    assert ds.sum() == pytest.approx(14 * dx)
+    assert np.dot(nx, ds) == pytest.approx(0.0, abs=1e-15) and np.dot(nz, ds) == pytest.approx(0.0, abs=1e-15)
+    np.testing.assert_allclose(px[nx == 1], 0.02)
+    np.testing.assert_allclose(pz[nz == -1], -0.03)
+    assert np.sum(ds[nx == 1]) == pytest.approx(0.03) and np.sum(ds[nz == 1]) == pytest.approx(0.04)
+
+
+@pytest.mark.parametrize("shape", ["rectangle", "semicircle"])
+def test_surface_pressure_force_in_still_water_is_archimedes(shape):
+    """Hydrostatic pressure rho g |z| on the fluid particles: the wall extrapolation is exact for it,
+    so the surface integral over the section's staircase gives no horizontal force and a vertical
+    force of rho g times the staircase's immersed area (the section_lattice_area attribute), to
+    round-off (measured 2e-16 relative). The semicircle's staircase has 1.9% more area than the
+    circle at R = 5 dx."""
+    from solver.body_force import surface_force
+    sc = build_scene(load_config("sway_section", [f"section.shape={shape}", "resolution.dx=0.02"]))
+    p = sc.particles
+    p.p[:] = np.where(p.kind == FLUID, sc.rho0 * sc.gravity * np.maximum(-p.z, 0.0), 0.0)
+    nl = VerletList(sc.h, 0.0)
+    nl.build(p)
+    xmin, zmin, ncx, ncz = nl.grid
+    fx, fz = surface_force(sc.force_surfaces["section"], (0.0, 0.0), (0.0, 0.0), p, sc.rho0, sc.gravity, (nl.cell_start, xmin, zmin, ncx, ncz, nl.radius), sc.h)
+    buoyancy = sc.rho0 * sc.gravity * sc.attributes["section_lattice_area"][0]
+    assert abs(fx) < 1e-9 * buoyancy
+    assert fz == pytest.approx(buoyancy, rel=1e-12)
+
+
+def test_wall_pressure_follows_an_accelerating_fluid():
+    """A fluid accelerating rigidly at a along x has p = rho (g |z| - a x): the extrapolation with the
+    wall's acceleration reads it exactly at points of a face it shares (measured 2e-15 relative);
+    without the acceleration it misses by rho a times the distance to the fluid's weighted centre
+    (measured up to 0.61 rho a dx on the rectangle, 0.68 on the semicircle)."""
+    from solver.probes import wall_pressures
+    sc = build_scene(load_config("sway_section", ["resolution.dx=0.02"]))
+    p = sc.particles
+    a = 3.0
+    p.p[:] = np.where(p.kind == FLUID, sc.rho0 * (sc.gravity * -p.z - a * p.x), 0.0)
+    nl = VerletList(sc.h, 0.0)
+    nl.build(p)
+    xmin, zmin, ncx, ncz = nl.grid
+    grid = (nl.cell_start, xmin, zmin, ncx, ncz, nl.radius)
+    surf = sc.force_surfaces["section"]
+    wet = (surf.z < -0.03) & (surf.nx != 0)  # the sides, clear of the water line
+    args = (sc.rho0, sc.gravity, p.x, p.z, p.mass / p.rho, p.kind, p.p, *grid, sc.h)
+    exact = sc.rho0 * (sc.gravity * -surf.z[wet] - a * surf.x[wet])
+    np.testing.assert_allclose(wall_pressures(surf.x[wet], surf.z[wet], a, 0.0, *args), exact, rtol=1e-10)
+    assert np.max(np.abs(wall_pressures(surf.x[wet], surf.z[wet], 0.0, 0.0, *args) - exact)) > 0.3 * sc.rho0 * a * sc.dx
+
+
 @pytest.mark.parametrize("overrides, field", [
     (["section.beam=0.205"], "section.beam"),
     (["section.draft=0.48"], "section.draft"),
@@ -164,34 +220,49 @@ def test_semicircle_run_is_compared_with_potential_flow_and_vugts(wcsph_semicirc
 
 
 def test_isph_semicircle_radiates_the_potential_flow_wave(isph_semicircle):
-    """ISPH's radiated wave off the semicircle at omega' = 1, measured -2.8% (+0.3% with
-    isph.consistent_operators false); 10% as for the rectangle. The same run's force is -1.9% and
-    -24.4 deg against potential flow (the strict xfail below)."""
+    """ISPH's radiated wave off the semicircle at omega' = 1, measured -2.6% (+0.3% with
+    isph.consistent_operators false); 10% as for the rectangle."""
     assert isph_semicircle.status == "ok"
     assert abs(isph_semicircle.radiated_error) < 0.10
 
 
-@pytest.mark.xfail(strict=True, reason="ISPH's force on the semicircle lags potential flow: -24.4 deg in this run (-12.0 with isph.consistent_operators false; the lattice staircase is a large part, README)")
-def test_isph_semicircle_force_phase_matches_potential_flow(isph_semicircle):
-    assert abs(isph_semicircle.force_phase_error_deg) < 5.0
+def test_isph_semicircle_force_matches_potential_flow_and_vugts(isph_semicircle):
+    """ISPH's force on the semicircle is the surface pressure integral over its staircase
+    (solver.body_force), measured at omega' = 1, R/dx = 5: amplitude +5.9%, phase -1.0 deg against
+    potential flow; a22' 0.391 (potential flow 0.382, Vugts 0.390), b22' 0.798 (0.747, 0.838).
+    Bounds: phase 5 deg, a22' and b22' 10% of potential flow (the staircase's immersed area alone
+    is 1.9% over the circle's at R = 5 dx)."""
+    r = isph_semicircle
+    assert r.force_estimate == "surface"
+    assert abs(r.force_phase_error_deg) < 5.0
+    assert abs(r.a22_error) < 0.10 and abs(r.b22_error) < 0.10
+
+
+def test_pair_reaction_lags_the_surface_pressure_on_both_sections(isph_sway, isph_semicircle):
+    """The pair reaction samples the pressure over a band about 2h wide across the face, where the
+    radiated wave's phase changes (solver.body_force): on the same ISPH runs it lags the surface
+    integral by 13.2 deg (rectangle) and 21.7 deg (semicircle, whose staircase has more face).
+    That lag was the "ISPH force phase error" of the earlier pair-only analysis. Asserted: 5 to
+    30 deg late on each."""
+    for r in (isph_sway, isph_semicircle):
+        lag = r.pair_force_phase_error_deg - r.surface_force_phase_error_deg
+        assert -30.0 < lag < -5.0, (r["shape"], lag)
 
 
 def test_isph_sway_force_and_damping_match_potential_flow(isph_sway):
-    """ISPH at CFL 0.1 (the study's ISPH sway method), measured on one thread: force amplitude
-    -2.1%, b22 -0.7% (T/dx = 10: -3.9%, -2.6%). At omega' = 1 the added mass is only 17% of the
-    force (a22' = 0.145 against b22' = 0.860), so one degree of force phase moves a22' by 0.015
-    (10%): a22 is not tested here. 5% leaves room for a T/dx = 5 section (the kernel support is
+    """ISPH at CFL 0.1 (the study's ISPH sway method), force from the surface pressure integral,
+    measured on one thread: amplitude +4.3%, phase +5.5 deg, b22 +2.1% at T/dx = 5; at T/dx = 10
+    -0.2% and +1.7 deg (not run here), so the error falls with dx. At omega' = 1 the added mass
+    is only 17% of the force (a22' = 0.145 against b22' = 0.860): one degree of phase moves a22'
+    by 0.015 (10%), so a22 is not tested at this resolution (+63% from the +5.5 deg). Bounds: 5%
+    on amplitude and b22, 8 deg on phase (1.5 times the T/dx = 5 error, whose kernel support is
     half the draft). Before the sliver-step fix (solver.integrators.step_to) this run failed with
     a collapsed time step at t = 1.78 s."""
     r = isph_sway
-    assert r.status == "ok"
+    assert r.status == "ok" and r.force_estimate == "surface"
     assert abs(r.force_amplitude_error) < 0.05
+    assert abs(r.force_phase_error_deg) < 8.0
     assert abs(r.b22_error) < 0.05
-
-
-@pytest.mark.xfail(strict=True, reason="ISPH's sway force lags potential flow: -7.7 deg here, -9.6 deg at T/dx = 10 (with isph.consistent_operators false: -0.8 and -6.0 deg); README, 'Consistent PPE operators'")
-def test_isph_sway_force_phase_matches_potential_flow(isph_sway):
-    assert abs(isph_sway.force_phase_error_deg) < 5.0
 
 
 def test_isph_radiates_the_potential_flow_wave(isph_sway):
@@ -201,10 +272,13 @@ def test_isph_radiates_the_potential_flow_wave(isph_sway):
 
 
 def test_wcsph_sway_force_is_within_its_coarse_resolution_error(wcsph_sway):
-    """WCSPH (quartic, h = 1.3 dx), measured: force amplitude -11%, phase +4.9 deg at T/dx = 5;
-    at T/dx = 10 -3.9% and +5.4 deg (README). 15% and 10 deg guard that coarse result."""
+    """WCSPH (quartic, h = 1.3 dx), force from the pair reaction (its own momentum exchange with
+    the body), measured: amplitude -11%, phase +4.9 deg at T/dx = 5; at T/dx = 10 -3.9% and
+    +5.4 deg (README). 15% and 10 deg guard that coarse result. The surface pressure of the same
+    run reads -34% / +8 deg: the fluid's pressure next to a DBC wall is low (-26% a spacing off
+    the face), as its radiated wave is (-39%)."""
     r = wcsph_sway
-    assert r.status == "ok"
+    assert r.status == "ok" and r.force_estimate == "pair"
     assert abs(r.force_amplitude_error) < 0.15
     assert abs(r.force_phase_error_deg) < 10.0
 

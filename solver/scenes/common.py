@@ -95,6 +95,20 @@ def common_schema(scene_name: str) -> dict:
 
 
 @dataclass(frozen=True)
+class BodySurface:
+    """Quadrature points of a body's wetted surface in its rest position: midpoints, outward unit
+    normals and lengths (``solver.geometry.lattice_boundary_faces``), and the boundary group whose
+    prescribed motion carries them."""
+
+    group: int
+    x: np.ndarray
+    z: np.ndarray
+    nx: np.ndarray
+    nz: np.ndarray
+    length: np.ndarray
+
+
+@dataclass(frozen=True)
 class ProbeLayout:
     gauge_names: tuple[str, ...]
     gauge_x: np.ndarray
@@ -132,6 +146,7 @@ class Scene:
     motions: list = field(default_factory=list)  # PrescribedMotion of moving boundary groups
     damping: object | None = None  # a damping.DampingLayer, or None: no layer
     force_groups: dict = field(default_factory=dict)  # body name -> boundary group whose hydrodynamic force is recorded (none: no force computed)
+    force_surfaces: dict = field(default_factory=dict)  # body name -> BodySurface: its force from the surface pressure is recorded too
     trough_depth: float = 0.0  # deepest expected surface excursion below z = 0: the default wcsph.split_clearance
     attributes: dict = field(default_factory=dict)  # derived scene numbers written to the output (name -> (value, units, long_name))
 

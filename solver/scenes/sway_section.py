@@ -12,7 +12,10 @@ still water at z = 0, bottom at z = -d, the section centred at x = 0):
   over ``motion.ramp_periods`` periods, and does not heave or roll.
 * the horizontal hydrodynamic force on it is recorded as ``force_x_section`` (N per metre of
   span, ``solver.body_force``), with its displacement ``sway_displacement``; analysis.sway_comparison
-  turns the two into added mass and damping, F = -a22 x'' - b22 x'.
+  turns the two into added mass and damping, F = -a22 x'' - b22 x'. Both estimates of the force
+  are recorded as well, ``pair_force_x_section`` and ``surface_force_x_section``;
+  ``force_x_section`` is the solver's own (``solver.timeloop.primary_force_estimate``: the
+  surface pressure for ISPH, the pair reaction for WCSPH).
 * radiated waves run to both ends, where a damping layer each (one wavelength long unless set)
   absorbs them; the layers start ``tank.gap_wavelengths`` wavelengths from the section's sides.
   Fixed walls (three layers) close the tank.
@@ -30,11 +33,11 @@ import numpy as np
 
 from ..config import ConfigError, Field, with_defaults
 from ..damping import DampingLayer, DampingLayers
-from ..geometry import box_walls, fill_rectangle, hydrostatic_density, lattice_count
+from ..geometry import box_walls, fill_rectangle, hydrostatic_density, lattice_boundary_faces, lattice_count
 from ..motion import PrescribedMotion, RampedSine
 from ..particles import BOUNDARY, FIXED_WALL_GROUP, FLUID, FLUID_GROUP, ParticleSet, make_particles
 from ..wave_theory import wavenumber
-from .common import Diagnostic, ProbePoint, Scene, common_schema, probe_layout, require_particle_budget, require_resolved, sound_speed
+from .common import BodySurface, Diagnostic, ProbePoint, Scene, common_schema, probe_layout, require_particle_budget, require_resolved, sound_speed
 
 NAME = "sway_section"
 SUMMARY = "floating rectangular or semicircular section in forced sway on calm water; sway force for added mass and damping"
@@ -158,6 +161,7 @@ def build(cfg) -> Scene:
     walls = make_particles(wx, wz, area=dx * dx, rho=hydrostatic_density(wz, 0.0, rho0, g, c0), kind=BOUNDARY, group=FIXED_WALL_GROUP)
     sx, sz = fill_rectangle(-half_beam, half_beam, -draft, freeboard, dx)
     inside = _inside_section(sx, sz, half_beam, draft, semicircle)
+    surface = BodySurface(SECTION_GROUP, *lattice_boundary_faces(sx, sz, inside, dx))
     lattice_area = float(np.count_nonzero(inside & (sz < 0.0))) * dx * dx
     shell = inside & ~_inside_section(sx, sz, half_beam - LAYERS * dx, draft - LAYERS * dx, semicircle)
     sx, sz = sx[shell], sz[shell]
@@ -184,6 +188,7 @@ def build(cfg) -> Scene:
         motions=[PrescribedMotion(SECTION_GROUP, sway)],
         damping=DampingLayers((DampingLayer(damping_start, damping_length, rate, 1), DampingLayer(-damping_start, damping_length, rate, -1))),
         force_groups={"section": SECTION_GROUP},
+        force_surfaces={"section": surface},
         trough_depth=TROUGH_OVER_AMPLITUDE * amplitude,
         diagnostics={"sway_displacement": Diagnostic("sway displacement of the section from its mean position", "m", sway_displacement)},
         attributes={
