@@ -252,7 +252,7 @@ def test_pair_reaction_lags_the_surface_pressure_on_both_sections(isph_sway, isp
 def test_isph_sway_force_and_damping_match_potential_flow(isph_sway):
     """ISPH at CFL 0.1 (the study's ISPH sway method), force from the surface pressure integral,
     measured on one thread: amplitude +4.3%, phase +5.5 deg, b22 +2.1% at T/dx = 5; at T/dx = 10
-    -0.2% and +1.7 deg (not run here), so the error falls with dx. At omega' = 1 the added mass
+    +0.9%, +1.4 deg and +0.4% (not run here), so the error falls with dx. At omega' = 1 the added mass
     is only 17% of the force (a22' = 0.145 against b22' = 0.860): one degree of phase moves a22'
     by 0.015 (10%), so a22 is not tested at this resolution (+63% from the +5.5 deg). Bounds: 5%
     on amplitude and b22, 8 deg on phase (1.5 times the T/dx = 5 error, whose kernel support is

@@ -32,9 +32,8 @@ wave_tank:
 
 sway:  # forced sway of a floating rectangle B/T = 2 at h/T = 5 (the radiation problem)
   methods:
-    # ISPH's sway force depends on the Courant number: at the default 0.2 it comes out 23% small
-    # and 10 deg late at T/dx = 5 (16% and 14 deg at T/dx = 10), at 0.1 within 0.3% and 0.8 deg
-    # (README, "The sway radiation problem")
+    # ISPH's sway force (surface pressure, T/dx = 5) at the default CFL 0.2: +4.2% / +8.0 deg against
+    # potential flow; at 0.1: +4.3% / +5.5 deg (README, "Two estimates of the body force")
     isph: {solver: isph, cfl: 0.1}
     wcsph: {solver: wcsph}
     wcsph_wendland: {solver: wcsph, kernel: wendland_c2, h_over_dx: 1.7}
