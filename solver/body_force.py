@@ -34,7 +34,7 @@ pair reaction samples the pressure over a band about 2h wide on either side of t
 the pressure's phase changes across that band (the radiated wave travels about 6 deg per
 centimetre at omega' = 1 for the B = 0.2 m section) the pair sum lags the face's pressure. In
 ISPH's rectangle sway at T/dx = 5 the two estimates of the same run differ by 13 deg
-(README, "The sway radiation problem"). For WCSPH the pair reaction is the momentum the solver
+(README, "Two estimates of the body force"). For WCSPH the pair reaction is the momentum the solver
 itself exchanges between body and fluid; for ISPH, whose fluid sees a renormalised gradient with
 no pairwise counterpart, the surface pressure is the consistent estimate.
 """
