@@ -68,13 +68,12 @@ def summary(table: pd.DataFrame) -> pd.DataFrame:
         gauge = t[(t.quantity == "elevation") & (t.harmonic == 1) & (t.probe == REFERENCE_GAUGE)]
         decay = t[t.quantity == "height_decay_per_wavelength"]
 
-        def worst(q):
-            e = t[t.quantity == q].amplitude_error.dropna()
-            return float(e.iloc[np.argmax(np.abs(e.values))]) if len(e) else np.nan
-
         def worst_of(values):
             v = values.dropna()
             return float(v.iloc[np.argmax(np.abs(v.values))]) if len(v) else np.nan
+
+        def worst(q):
+            return worst_of(t[t.quantity == q].amplitude_error)
 
         first_harmonic = t[(t.quantity == "elevation") & (t.harmonic == 1)]
         lo, hi = TARGETS["gauges_wavelengths"]

@@ -99,9 +99,9 @@ def lattice_boundary_faces(x, z, inside, dx, subdivisions=4):
     n = int(subdivisions)
     offsets = ((np.arange(n) + 0.5) / n - 0.5) * dx
     px, pz, nx, nz = [], [], [], []
-    for cx, cz, i, k in zip(x[inside], z[inside], ix[inside], iz[inside]):
+    for cx, cz, i, k in zip(x[inside], z[inside], ix[inside].tolist(), iz[inside].tolist()):
         for ex, ez in ((1, 0), (-1, 0), (0, 1), (0, -1)):
-            if (int(i) + ex, int(k) + ez) in body:
+            if (i + ex, k + ez) in body:
                 continue
             # face centre, then points along the face (perpendicular to its normal)
             fx, fz = cx + 0.5 * dx * ex, cz + 0.5 * dx * ez

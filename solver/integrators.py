@@ -44,6 +44,8 @@ class WcsphIntegrator:
     """Symplectic predictor-corrector WCSPH, two rate evaluations per step."""
 
     evaluations_per_step = 2
+    #: the body force is the pair reaction: the momentum this solver's pair forces exchange with a body
+    body_force_estimate = "pair"
     series: dict = {}
     stats: dict = {}
     snapshot_variables: dict = {}
@@ -160,6 +162,9 @@ class IsphIntegrator:
     """Projection ISPH: predictor, PPE (BiCGSTAB + AMG, warm-started), corrector, shifting."""
 
     evaluations_per_step = 1
+    #: the body force is the surface pressure integral: the renormalised gradient exchanges no
+    #: pairwise momentum with the body's dummies (solver.body_force)
+    body_force_estimate = "surface"
     series = {
         "ppe_iterations": ("BiCGSTAB iterations of the last pressure solve", "1"),
         "ppe_residual": ("relative residual of the last pressure solve", "1"),

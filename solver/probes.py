@@ -36,10 +36,10 @@ from .kernels import WENDLAND_C2, kernel_value
 from .particles import FLUID
 
 GAUGE_THRESHOLD = 0.5
-#: probe interpolation methods (scene key ``probes.interpolation``)
-INTERPOLATIONS = ("linear", "shepard")
-#: how the output's long names describe them
+#: probe interpolation methods (scene key ``probes.interpolation``) and how the output's long
+#: names describe them
 INTERPOLATION_NAMES = {"linear": "kernel-weighted linear least-squares fit over fluid particles", "shepard": "Shepard kernel mean over fluid particles"}
+INTERPOLATIONS = tuple(INTERPOLATION_NAMES)
 #: the linear fit needs a cloud spread in both directions: a single row of particles has
 #: covariance ratio 0, a half-plane cut at the probe about 0.3 (quartic, h = 1.3 dx)
 MIN_COVARIANCE_RATIO = 0.05
@@ -138,9 +138,12 @@ def interpolate(px, pz, x, z, volume, kind, values, cell_start, xmin, zmin, ncx,
 @numba.njit(cache=True, parallel=True)
 def wall_pressures(px, pz, wall_ax, wall_az, rho0, gravity, x, z, volume, kind, p, cell_start, xmin, zmin, ncx, ncz, cell_size, h):
     """Pressure at points (px, pz) on the face of a wall moving with acceleration (wall_ax, wall_az),
-    extrapolated from the fluid as the dummy particles' pressure is (``solver.walls``, Adami et
-    al. 2012): the Wendland-weighted mean of p_f + rho0 (g - a_w) . (r - r_f), the momentum
-    equation's normal pressure gradient at a wall the fluid moves with. Exact for hydrostatic
+    extrapolated from the fluid by the dummy particles' rule (``solver.walls.extrapolation_pair``,
+    Adami et al. 2012) evaluated through this module's weighted moments: the mean of
+    p_f + rho0 (g - a_w) . (r - r_f) with weights V_f W_Wendland, the momentum equation's normal
+    pressure gradient at a wall the fluid moves with (the dummies weight by W alone and take
+    rho_f for rho0, which differ by the fluid's 0.1-1% compressibility in WCSPH and not at all
+    in ISPH). Exact for hydrostatic
     pressure and for the pressure of a rigidly accelerating fluid. Clipped at 0 (the gauge
     pressure of the air: a point above the local free surface extrapolates below it); 0 where no
     fluid is within 2h."""

@@ -11,7 +11,7 @@ import numpy as np
 
 from .errors import HealthError
 from .body_force import group_force_x, surface_force
-from .integrators import make_integrator
+from .integrators import INTEGRATORS, make_integrator
 from .kernels import kernel_id, lattice_gradient_moment
 from .particles import FLUID, ParticleSet
 from .probes import gauge_elevations, interpolate
@@ -74,9 +74,10 @@ FORCE_ESTIMATES = {
 
 
 def primary_force_estimate(scene, body: str) -> str:
-    """WCSPH's pair reaction is the momentum it exchanges with the body; ISPH has no pairwise
-    exchange, so its force is the surface pressure integral where the body has a surface."""
-    return "surface" if scene.config.solver == "isph" and body in scene.force_surfaces else "pair"
+    """The solver's own estimate (its integrator's ``body_force_estimate``), where the body has a
+    surface to integrate over; the pair reaction otherwise."""
+    estimate = INTEGRATORS[scene.config.solver].body_force_estimate
+    return estimate if estimate == "pair" or body in scene.force_surfaces else "pair"
 
 
 def force_series(scene) -> dict[str, tuple[str, str]]:

@@ -14,7 +14,7 @@ still water at z = 0, bottom at z = -d, the section centred at x = 0):
   span, ``solver.body_force``), with its displacement ``sway_displacement``; analysis.sway_comparison
   turns the two into added mass and damping, F = -a22 x'' - b22 x'. Both estimates of the force
   are recorded as well, ``pair_force_x_section`` and ``surface_force_x_section``;
-  ``force_x_section`` is the solver's own (``solver.timeloop.primary_force_estimate``: the
+  ``force_x_section`` is the solver's own (its integrator's ``body_force_estimate``: the
   surface pressure for ISPH, the pair reaction for WCSPH).
 * radiated waves run to both ends, where a damping layer each (one wavelength long unless set)
   absorbs them; the layers start ``tank.gap_wavelengths`` wavelengths from the section's sides.
