@@ -110,10 +110,12 @@ def figure(table: pd.DataFrame, out: Path, profile_kd: float, convergence_kd: fl
     ax = axes[0]
     for (method, ddx), g in s.groupby(["method", "d_over_dx"]):
         g = g.sort_values("kd")
-        ax.plot(g.kd, 100 * g.height_error_1L, **style[method], alpha=0.4 + 0.6 * (ddx / s.d_over_dx.max()), label=f"{method}, d/dx = {ddx:g}")
-    ax.axhspan(-3, 3, color="0.9", zorder=0, label="issue #4 target (3%)")
+        ax.plot(g.kd, 100 * g.worst_height_error_1to2L, **style[method], alpha=0.4 + 0.6 * (ddx / s.d_over_dx.max()), label=f"{method}, d/dx = {ddx:g}")
+    band = 100 * TARGETS["height"]
+    ax.axhspan(-band, band, color="0.9", zorder=0, label=f"issue #4 target ({band:g}%)")
     ax.axhline(0.0, color="k", lw=0.8)
-    ax.set(xlabel="kd", ylabel="first-harmonic height error at x = L (%)", title="Wave height one wavelength from the paddle")
+    lo, hi = TARGETS["gauges_wavelengths"]
+    ax.set(xlabel="kd", ylabel=f"worst first-harmonic height error, x = {lo:g} to {hi:g} L (%)", title="Wave height where issue #4 judges it")
     ax.legend(fontsize=8)
 
     ax = axes[1]
