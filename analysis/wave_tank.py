@@ -169,11 +169,12 @@ DEFAULT_H_OVER_DX = _SCHEMA["resolution"]["h_over_dx"].default
 DEFAULT_CFL = _SCHEMA["time"]["cfl"].default
 DEFAULT_VISCOSITY = _SCHEMA["fluid"]["viscosity"].default
 DEFAULT_CONSISTENT_OPERATORS = _SCHEMA["isph"]["consistent_operators"].default
+DEFAULT_WALLS = _SCHEMA["wcsph"]["boundary"].default
 
 
 def method_label(solver: str, config: dict) -> str:
-    """The solver, with the kernel, h/dx, Courant number, viscosity model and (ISPH) operator set
-    where they differ from the defaults: runs of one solver at two discretisations are two methods
+    """The solver, with the kernel, h/dx, Courant number, viscosity model, (WCSPH) wall model and
+    (ISPH) operator set where they differ from the defaults: runs of one solver at two discretisations are two methods
     in the study's tables and figures."""
     kernel = config.get("kernel", DEFAULT_KERNEL)
     h_over_dx = float(config.get("resolution", {}).get("h_over_dx", DEFAULT_H_OVER_DX))
@@ -186,6 +187,9 @@ def method_label(solver: str, config: dict) -> str:
         label += f" cfl={cfl:g}"
     if viscosity != DEFAULT_VISCOSITY:
         label += f" {viscosity} viscosity"
+    walls = config.get("wcsph", {}).get("boundary", DEFAULT_WALLS)
+    if solver == "wcsph" and walls != DEFAULT_WALLS:
+        label += f" {walls} walls"
     consistent = config.get("isph", {}).get("consistent_operators", DEFAULT_CONSISTENT_OPERATORS)
     if solver == "isph" and consistent != DEFAULT_CONSISTENT_OPERATORS:
         label += " consistent operators" if consistent else " plain operators"

@@ -134,4 +134,6 @@ def test_method_label_names_every_setting_that_differs_from_the_defaults():
     assert method_label("wcsph", {"kernel": "wendland_c2", "resolution": {"h_over_dx": 1.7}, "fluid": {"viscosity": "laminar"}}) == "wcsph wendland_c2 h=1.7dx laminar viscosity"
     assert method_label("wcsph", {"fluid": {"viscosity": "artificial"}, "time": {"cfl": 0.2}}) == "wcsph"
     assert method_label("isph", {"time": {"cfl": 0.1}, "isph": {"consistent_operators": False}}) == "isph cfl=0.1 plain operators"
+    assert method_label("wcsph", {"wcsph": {"boundary": "extrapolated"}}) == "wcsph extrapolated walls"
+    assert method_label("isph", {"wcsph": {"boundary": "extrapolated"}}) == "isph"  # ISPH has no wall choice
     assert method_label("isph", {"isph": {"consistent_operators": True}}) == "isph"

@@ -120,6 +120,31 @@ def test_wave_scene_method_sets_the_viscosity_model(tmp_path):
     assert not (tmp_path / "x.yaml").exists()
 
 
+def test_wave_scene_method_sets_the_wcsph_wall_model(tmp_path):
+    """A WCSPH method's ``boundary`` becomes the scene's wcsph.boundary (default dbc); an unknown
+    model, or the key on an ISPH method (whose dummies are always extrapolated), is refused."""
+    import pytest
+    import yaml
+
+    from solver.scenes import load_config
+
+    module, settings = wave_scene_generator()
+    settings["methods"]["adami"] = {"solver": "wcsph", "boundary": "extrapolated"}
+    out = tmp_path / "scene.yaml"
+    args = ["--kd", "1.0", "--depth-over-dx", "10", "--settings"]
+    assert module.main(["--method", "adami", *args, yaml.safe_dump(settings), "-o", str(out)]) == 0
+    assert load_config(str(out)).wcsph.boundary == "extrapolated"
+    assert module.main(["--method", "wcsph", *args, yaml.safe_dump(settings), "-o", str(out)]) == 0
+    assert load_config(str(out)).wcsph.boundary == "dbc"
+    settings["methods"]["soft"] = {"solver": "wcsph", "boundary": "repulsive"}
+    with pytest.raises(SystemExit, match="methods.soft.boundary.*dbc, extrapolated"):
+        module.main(["--method", "soft", *args, yaml.safe_dump(settings), "-o", str(tmp_path / "x.yaml")])
+    settings["methods"]["isph_walls"] = {"solver": "isph", "boundary": "dbc"}
+    with pytest.raises(SystemExit, match="methods.isph_walls.boundary is a WCSPH wall model"):
+        module.main(["--method", "isph_walls", *args, yaml.safe_dump(settings), "-o", str(tmp_path / "x.yaml")])
+    assert not (tmp_path / "x.yaml").exists()
+
+
 def test_sway_scene_of_the_grid_gives_the_force_its_steady_window(tmp_path):
     """The sway generator writes a valid sway_section scene whose simulated time and tank give
     the force fit the configured number of whole periods before a reflection could return."""
