@@ -76,8 +76,7 @@ FORCE_ESTIMATES = {
 def primary_force_estimate(scene, body: str) -> str:
     """The solver's own estimate (its integrator's ``body_force_estimate``), where the body has a
     surface to integrate over; the pair reaction otherwise."""
-    estimate = INTEGRATORS[scene.config.solver].body_force_estimate
-    return estimate if estimate == "pair" or body in scene.force_surfaces else "pair"
+    return INTEGRATORS[scene.config.solver].body_force_estimate if body in scene.force_surfaces else "pair"
 
 
 def force_series(scene) -> dict[str, tuple[str, str]]:

@@ -10,8 +10,8 @@ wave_tank:
     # lattice is far softer than at h = 1.3 dx (see README, "WCSPH and the kernel support"); with
     # laminar viscosity: artificial viscosity (alpha = 0.01) took 1.5 to 4 points of the height per
     # wavelength (README, "Artificial viscosity"); with the wall dummies' pressure extrapolated from
-    # the fluid (Adami et al. 2012) instead of DBC's: DBC's paddle made 2-6 points less wave by
-    # L/2 and a 2-6 deg phase lead (README, "WCSPH's wall model")
+    # the fluid (Adami et al. 2012) instead of DBC's: up to kd = 1.6 DBC's paddle made 0.9-5.6
+    # points less wave by L/2, and at every kd a 1.4-11.8 deg phase lead at L (README, "WCSPH's wall model")
     wcsph_wendland: {solver: wcsph, kernel: wendland_c2, h_over_dx: 1.7, viscosity: laminar, boundary: extrapolated}
   kd: [0.6, 0.8, 1.0, 1.3, 1.6, 2.0, 2.5]  # the frequency grid, as relative depth
   depth_over_dx: [40]  # resolutions of the grid
