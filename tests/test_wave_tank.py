@@ -284,6 +284,42 @@ def test_artificial_viscosity_costs_at_most_its_viscous_decay(wcsph_wendland_tan
     assert 0.2 * estimate < kept < 1.1 * estimate, (kept, estimate)
 
 
+# The study's wcsph_wendland wave tank: wall and paddle dummies take the pressure extrapolated from
+# the fluid (Adami et al. 2012) instead of DBC's own continuity equation
+EXTRAPOLATED_WALLS = ["wcsph.boundary=extrapolated"]
+
+
+@pytest.fixture(scope="module")
+def wcsph_wendland_extrapolated_tank(tmp_path_factory):
+    return coarse_comparison(tmp_path_factory, "wcsph", WENDLAND + EXTRAPOLATED_WALLS)
+
+
+def test_wcsph_with_extrapolated_walls_meets_issue_4_at_the_first_gauge(wcsph_wendland_extrapolated_tank):
+    """Issue #4's 3% and 10 degrees, already at d/dx = 10, at x = L/2: what is left of WCSPH's
+    deficit at the paddle once the paddle's dummies stop being DBC walls. Measured: -2.09%, +3.0
+    degrees; u at three depths -0.9%, -0.2%, -3.6% (the 5% of the issue's profile target), within
+    2.9 degrees. (The quick study's longer run of the same tank, window 3 periods: -0.29% at L/2.)"""
+    row = first_harmonic_elevation(wcsph_wendland_extrapolated_tank)
+    assert abs(row.amplitude_error) < 0.03, row.amplitude_error
+    assert abs(row.phase_error_deg) < 10.0, row.phase_error_deg
+    rows = wcsph_wendland_extrapolated_tank[wcsph_wendland_extrapolated_tank.quantity == "u"]
+    assert len(rows) == 3
+    assert (rows.amplitude_error.abs() < 0.05).all(), rows.amplitude_error.tolist()
+    assert (rows.phase_error_deg.abs() < 10.0).all(), rows.phase_error_deg.tolist()
+
+
+def test_dbc_walls_cost_wave_height_and_lead_in_phase(wcsph_wendland_tank, wcsph_wendland_extrapolated_tank):
+    """The same tank with DBC walls makes less wave and runs ahead: -5.30% against -2.09% and
+    +9.1 against +3.0 degrees, 3.2 points and 6.1 degrees. A DBC wall's fluid keeps about a
+    spacing off its dummies (the DBC gap), so the paddle acts as if its face stood closer to the
+    gauge: k dx = 5.7 degrees of lead per spacing here. The bounds ask for the sign of each effect
+    and half its measured size."""
+    dbc = first_harmonic_elevation(wcsph_wendland_tank)
+    extrapolated = first_harmonic_elevation(wcsph_wendland_extrapolated_tank)
+    assert extrapolated.amplitude_error - dbc.amplitude_error > 0.016, (dbc.amplitude_error, extrapolated.amplitude_error)
+    assert dbc.phase_error_deg - extrapolated.phase_error_deg > 3.0, (dbc.phase_error_deg, extrapolated.phase_error_deg)
+
+
 def test_wcsph_wendland_velocity_under_the_gauge_follows_theory(wcsph_wendland_tank):
     """u at three depths within 10% (measured -3.8% to -7.4%) and within 15 degrees (measured
     +7.7 to +8.5: the gauge's own phase lag, +9.1, carried down the column)."""
