@@ -185,6 +185,7 @@ def steady_window(
     n_periods: int | None = None,
     t_end: float | None = None,
     g: float = G,
+    reflection_margin_periods: float = 0.0,
 ) -> SteadyWindow:
     """Window of whole periods in which a probe at ``x`` sees the steady, unreflected wave.
 
@@ -195,7 +196,9 @@ def steady_window(
       for the dispersive smearing of the front;
     * end = the earliest of ``t_end`` (end of the record) and, if ``reflection_distance`` (m, from
       x to a reflecting boundary further down the tank) is given, the return of the reflected
-      front, ``(x + 2 reflection_distance) / cg``;
+      front, ``(x + 2 reflection_distance) / cg``, less ``reflection_margin_periods`` periods
+      (dispersion spreads the reflected front as it spreads the incident one: its precursors run
+      ahead of the group velocity);
     * the length is cut down to whole periods, and to at most ``n_periods`` if given.
 
     Raises ``ValueError``, naming the limiting constraint, if fewer than 2 whole periods remain,
@@ -215,7 +218,9 @@ def steady_window(
     if reflection_distance is not None:
         if reflection_distance <= 0:
             raise ValueError(f"reflection_distance must be > 0, got {reflection_distance!r}")
-        t_refl = (x + 2.0 * reflection_distance) / cg
+        if reflection_margin_periods < 0:
+            raise ValueError(f"reflection_margin_periods must be >= 0, got {reflection_margin_periods!r}")
+        t_refl = (x + 2.0 * reflection_distance) / cg - reflection_margin_periods * period
         limits.append(
             (
                 t_refl,

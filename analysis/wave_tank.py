@@ -19,9 +19,12 @@ first, and the first harmonic trades energy with the free second harmonic over t
 
 Each probe is fitted over its own steady window (``analysis.harmonics.steady_window``): from the
 wave front's arrival at the group velocity, after the paddle's ramp, to the return of a reflection
-from the end wall (the damping layer absorbs most of it; taking the wall keeps the window safe)
-or, for a packet (a run with ``paddle_stop_time``), to the arrival of the paddle's ramp down.
+from the start of the damping layer (or from the end wall in a tank without one), one period early
+for the reflected front's precursors, or, for a packet (a run with ``paddle_stop_time``), to the arrival of the paddle's ramp down.
 A probe without two whole periods in its window gets a row with NaN and the reason in ``note``.
+The layer is not a perfect absorber: with the window ending at the wall's reflection instead, the
+gauge at 2 L of an ISPH tank (kd = 2.5, d/dx = 20), whose window had begun after the layer's
+reflection arrived, read 1.7 points more first harmonic than with the layer moved 2.5 m further.
 
 Phases follow the paddle clock of ``analysis.wavemaker`` (X = (S/2) sin(omega t), t = 0 at the
 start of the ramp); phase errors are wrapped to (-180, 180] degrees.
@@ -44,6 +47,9 @@ from solver.scenes.common import common_schema
 
 N_EVANESCENT = 40
 N_HARMONICS = 3  # fitted, so that the third harmonic does not leak into the first two
+# The reflection's precursors arrive ahead of its group-velocity front, as the incident wave's do
+# (measured: a 2% reflection 0.7-1.1 periods early, ISPH kd = 2.5, d/dx = 20): one period of margin
+REFLECTION_MARGIN_PERIODS = 1.0
 
 COLUMNS = [
     "quantity", "probe", "x", "z", "harmonic", "amplitude", "amplitude_theory", "amplitude_error",
@@ -68,6 +74,9 @@ class WaveRun:
         self.stroke = float(ds["paddle_stroke"])
         self.ramp = float(ds["paddle_ramp_duration"])
         self.tank_length = float(ds["tank_length"])
+        # the first place a reflection can come from: the start of the damping layer, else the wall
+        has_layer = "damping_start" in ds and float(ds["damping_length"]) > 0.0
+        self.reflector = float(ds["damping_start"]) if has_layer else self.tank_length
         self.g = float(ds["gravity"])
         self.rho = float(ds["density"])
         self.k = float(ds["wave_number"])
@@ -81,7 +90,7 @@ class WaveRun:
         t_end = self.t_end
         if math.isfinite(self.stop):  # the steady train ends where the paddle's ramp down arrives
             t_end = min(t_end, self.stop + x / float(wm.group_velocity(self.omega, self.depth, self.g)))
-        return steady_window(x, self.omega, self.depth, self.ramp, reflection_distance=self.tank_length - x, t_end=t_end, g=self.g)
+        return steady_window(x, self.omega, self.depth, self.ramp, reflection_distance=self.reflector - x, t_end=t_end, g=self.g, reflection_margin_periods=REFLECTION_MARGIN_PERIODS)
 
     def fit(self, x: float, values: np.ndarray):
         """(HarmonicFit, None) or (None, reason)."""

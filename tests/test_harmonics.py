@@ -218,3 +218,18 @@ def test_steady_window_too_short_names_the_reason():
         steady_window(x, OMEGA_W, DEPTH, ramp)
     with pytest.raises(ValueError, match="n_periods"):
         steady_window(x, OMEGA_W, DEPTH, ramp, n_periods=1)
+
+
+def test_steady_window_closes_a_margin_before_the_reflection():
+    """``reflection_margin_periods`` closes the window that many periods before the reflected
+    front's group-velocity arrival (its dispersive precursors come earlier); negative is refused."""
+    cg = hand_cg()
+    x, ramp, L = 2.0, 3 * PERIOD, 6.0
+    start = x / cg + ramp + PERIOD
+    t_refl = (x + 2 * L) / cg - PERIOD
+    win = steady_window(x, OMEGA_W, DEPTH, ramp, reflection_distance=L, t_end=100.0, reflection_margin_periods=1.0)
+    assert win.n_periods == math.floor((t_refl - start) / PERIOD)
+    assert win.end <= t_refl and win.limited_by == "reflection"
+    assert win.n_periods == steady_window(x, OMEGA_W, DEPTH, ramp, reflection_distance=L, t_end=100.0).n_periods - 1
+    with pytest.raises(ValueError, match="reflection_margin_periods"):
+        steady_window(x, OMEGA_W, DEPTH, ramp, reflection_distance=L, t_end=100.0, reflection_margin_periods=-1.0)

@@ -137,3 +137,27 @@ def test_method_label_names_every_setting_that_differs_from_the_defaults():
     assert method_label("wcsph", {"wcsph": {"boundary": "extrapolated"}}) == "wcsph extrapolated walls"
     assert method_label("isph", {"wcsph": {"boundary": "extrapolated"}}) == "isph"  # ISPH has no wall choice
     assert method_label("isph", {"isph": {"consistent_operators": True}}) == "isph"
+
+
+def test_each_window_ends_before_a_reflection_from_the_damping_layer_can_return(tmp_path):
+    """The damping layer is not a perfect absorber: a run that has one is fitted only until a
+    period before a reflection from the layer's start, travelling at the group velocity, can be
+    back at the probe, (x + 2 (x_layer - x)) / cg - T; without a layer the end wall bounds it."""
+    wavelength = synthetic_run(tmp_path / "wall.nc")
+    ds = xr.load_dataset(tmp_path / "wall.nc")
+    x_layer = 3.5 * wavelength  # half a wavelength before the wall at 4 L
+    ds["damping_start"] = ((), x_layer)
+    ds["damping_length"] = ((), 0.5 * wavelength)
+    ds.to_netcdf(tmp_path / "layer.nc")
+    wall, layer = compare(tmp_path / "wall.nc"), compare(tmp_path / "layer.nc")
+    cg = float(wm.group_velocity(float(ds.wave_omega), DEPTH))
+    elevation = lambda t: t[(t.quantity == "elevation") & (t.harmonic == 1)].set_index("probe")
+    with_layer, with_wall = elevation(layer), elevation(wall)
+    fitted = with_layer[np.isfinite(with_layer.window_end)]
+    assert len(fitted) >= 2
+    period = 2 * math.pi / float(ds.wave_omega)
+    assert (fitted.window_end <= (fitted.x + 2 * (x_layer - fitted.x)) / cg - period + 1e-9).all()
+    assert (fitted.window_end < with_wall.loc[fitted.index].window_end).all()
+    # at 2 L the reflection is back 3 L / cg - T after the front: no two steady periods remain
+    assert np.isnan(with_layer.loc["eta_2.00L"].amplitude) and "reflection" in with_layer.loc["eta_2.00L"].note
+    assert fitted.amplitude_error.abs().max() < 1e-9

@@ -158,6 +158,20 @@ def test_paddle_walls_and_layer_layout(default_tank):
     assert top <= -(0.5 * sc.attributes["wave_height_target"][0] + 2 * sc.h) + 1e-12  # support below the trough
 
 
+def test_default_tank_gives_its_farthest_gauge_three_periods_before_the_layer_reflects(default_tank):
+    """The default tank's damping layer starts far enough beyond the farthest station that a
+    reflection from it (the layer is not a perfect absorber) returns there only after
+    REFLECTION_FREE_PERIODS whole steady periods."""
+    from analysis.harmonics import steady_window
+    from analysis.wave_tank import REFLECTION_MARGIN_PERIODS
+    from solver.scenes.wave_tank import REFLECTION_FREE_PERIODS
+
+    sc = default_tank
+    x_far = max(sc.probes.gauge_x)
+    window = steady_window(x_far, sc.motions[0].path.omega, 0.5, sc.attributes["paddle_ramp_duration"][0], reflection_distance=sc.damping.x_start - x_far, t_end=1e3, reflection_margin_periods=REFLECTION_MARGIN_PERIODS)
+    assert window.n_periods == REFLECTION_FREE_PERIODS, window
+
+
 def test_a_scene_without_a_paddle_builds_none():
     """Scenes name what they need: the closed tanks have no motion and no damping layer."""
     for name in ("still_water", "standing_wave", "dam_break"):
@@ -216,7 +230,8 @@ def first_harmonic_elevation(table):
 
 def test_isph_first_harmonic_height_within_10_percent(isph_tank):
     """Issue #4: first-harmonic height at the first gauge within 10% of linear theory on a coarse
-    tank (d/dx = 10). Measured: +3.5% at x = L/2, phase -1.7 degrees (+4.7%, +2.4 with
+    tank (d/dx = 10). Measured: +3.41% at x = L/2, phase -2.5 degrees (before the tank was
+    lengthened for the damping layer's reflection: +3.5%, -1.7; +4.7%, +2.4 with
     isph.consistent_operators false); at d/dx = 10 the wave spans
     1.3 particle spacings, so 10% is the resolution's, not the solver's, limit."""
     row = first_harmonic_elevation(isph_tank)
@@ -225,15 +240,15 @@ def test_isph_first_harmonic_height_within_10_percent(isph_tank):
 
 
 def test_isph_velocity_under_the_gauge_follows_theory(isph_tank):
-    """Horizontal velocity amplitude at three depths under the gauge within 10% (measured +0.1%
-    to +0.7%) and in phase within 10 degrees (measured -4.1 to -4.4)."""
+    """Horizontal velocity amplitude at three depths under the gauge within 10% (measured +0.5%
+    to +1.2%) and in phase within 10 degrees (measured -3.5 to -3.8)."""
     rows = isph_tank[isph_tank.quantity == "u"]
     assert len(rows) == 3
     assert (rows.amplitude_error.abs() < 0.10).all(), rows.amplitude_error.tolist()
     assert (rows.phase_error_deg.abs() < 10.0).all(), rows.phase_error_deg.tolist()
 
 
-@pytest.mark.xfail(strict=True, reason="WCSPH with the default quartic at h = 1.3 dx loses height: -24.9% at x = L/2 on this coarse tank; see README")
+@pytest.mark.xfail(strict=True, reason="WCSPH with the default quartic at h = 1.3 dx loses height: -23.1% at x = L/2 on this coarse tank; see README")
 def test_wcsph_first_harmonic_height_within_10_percent(wcsph_tank):
     row = first_harmonic_elevation(wcsph_tank)
     assert abs(row.amplitude_error) < 0.10, row.amplitude_error
@@ -241,7 +256,7 @@ def test_wcsph_first_harmonic_height_within_10_percent(wcsph_tank):
 
 def test_wcsph_makes_a_wave_in_phase_with_the_paddle(wcsph_tank):
     """What WCSPH with the default kernel gets right on the coarse tank: a wave of the paddle's
-    frequency at the gauge, its first harmonic within 40% of linear theory (measured -24.9%) and
+    frequency at the gauge, its first harmonic within 40% of linear theory (measured -23.1%) and
     within 30 degrees of its phase (measured +11.1); the bound is there to catch a broken paddle
     or gauge, not to validate WCSPH's accuracy (see the strict xfail above)."""
     row = first_harmonic_elevation(wcsph_tank)
@@ -251,8 +266,8 @@ def test_wcsph_makes_a_wave_in_phase_with_the_paddle(wcsph_tank):
 
 def test_wcsph_wendland_first_harmonic_height_within_10_percent(wcsph_wendland_tank):
     """Issue #4's 10% for WCSPH, with Wendland C2 at h = 1.7 dx (36 neighbours instead of 21) and
-    laminar viscosity: measured -5.3% at x = L/2, phase +9.1 degrees (artificial viscosity: -6.8%,
-    +8.3). The wider support softens the particle lattice's shear elasticity, which with
+    laminar viscosity: measured -4.81% at x = L/2, phase +8.5 degrees (artificial viscosity:
+    -6.68%, +7.9). The wider support softens the particle lattice's shear elasticity, which with
     h = 1.3 dx takes a quarter of the wave height."""
     row = first_harmonic_elevation(wcsph_wendland_tank)
     assert abs(row.amplitude_error) < 0.10, row.amplitude_error
@@ -269,7 +284,7 @@ def test_artificial_viscosity_costs_at_most_its_viscous_decay(wcsph_wendland_tan
     equivalence; the term acts only on approaching pairs, so less), and a linear wave's amplitude
     decays as exp(-2 nu k^2 x / cg) (Lamb, laminar nu = 1e-6 negligible): at the gauge, x = L/2,
     that bounds the height laminar viscosity keeps over artificial (here 2.0 points). Measured:
-    -5.3% against -6.8%, 1.5 points; the lower bound (a fifth of the estimate) fails if the
+    -4.81% against -6.68%, 1.87 points; the lower bound (a fifth of the estimate) fails if the
     artificial term stops damping."""
     import math
 
@@ -296,9 +311,10 @@ def wcsph_wendland_extrapolated_tank(tmp_path_factory):
 
 def test_wcsph_with_extrapolated_walls_meets_issue_4_at_the_first_gauge(wcsph_wendland_extrapolated_tank):
     """Issue #4's 3% and 10 degrees, already at d/dx = 10, at x = L/2: what is left of WCSPH's
-    deficit at the paddle once the paddle's dummies stop being DBC walls. Measured: -2.09%, +3.0
-    degrees; u at three depths -0.9%, -0.2%, -3.6% (the 5% of the issue's profile target), within
-    2.9 degrees. (The quick study's longer run of the same tank, window 3 periods: -0.29% at L/2.)"""
+    deficit at the paddle once the paddle's dummies stop being DBC walls. Measured: -0.12%, +2.5
+    degrees; u at three depths -2.5%, +1.7%, -3.9% (the 5% of the issue's profile target), within
+    3.7 degrees. In the tank this test used before, whose damping layer began one wavelength past
+    the gauge, the layer's reflection was inside the window: -2.09%, +3.0 degrees."""
     row = first_harmonic_elevation(wcsph_wendland_extrapolated_tank)
     assert abs(row.amplitude_error) < 0.03, row.amplitude_error
     assert abs(row.phase_error_deg) < 10.0, row.phase_error_deg
@@ -309,20 +325,20 @@ def test_wcsph_with_extrapolated_walls_meets_issue_4_at_the_first_gauge(wcsph_we
 
 
 def test_dbc_walls_cost_wave_height_and_lead_in_phase(wcsph_wendland_tank, wcsph_wendland_extrapolated_tank):
-    """The same tank with DBC walls makes less wave and runs ahead: -5.30% against -2.09% and
-    +9.1 against +3.0 degrees, 3.2 points and 6.1 degrees. A DBC wall's fluid keeps about a
+    """The same tank with DBC walls makes less wave and runs ahead: -4.81% against -0.12% and
+    +8.5 against +2.5 degrees, 4.7 points and 6.0 degrees. A DBC wall's fluid keeps about a
     spacing off its dummies (the DBC gap), so the paddle acts as if its face stood closer to the
     gauge: k dx = 5.7 degrees of lead per spacing here. The bounds ask for the sign of each effect
     and half its measured size."""
     dbc = first_harmonic_elevation(wcsph_wendland_tank)
     extrapolated = first_harmonic_elevation(wcsph_wendland_extrapolated_tank)
-    assert extrapolated.amplitude_error - dbc.amplitude_error > 0.016, (dbc.amplitude_error, extrapolated.amplitude_error)
+    assert extrapolated.amplitude_error - dbc.amplitude_error > 0.023, (dbc.amplitude_error, extrapolated.amplitude_error)
     assert dbc.phase_error_deg - extrapolated.phase_error_deg > 3.0, (dbc.phase_error_deg, extrapolated.phase_error_deg)
 
 
 def test_wcsph_wendland_velocity_under_the_gauge_follows_theory(wcsph_wendland_tank):
-    """u at three depths within 10% (measured -3.8% to -7.4%) and within 15 degrees (measured
-    +7.7 to +8.5: the gauge's own phase lag, +9.1, carried down the column)."""
+    """u at three depths within 10% (measured -3.5% to -7.3%) and within 15 degrees (measured
+    +7.4 to +9.1: the gauge's own phase lag, +8.5, carried down the column)."""
     rows = wcsph_wendland_tank[wcsph_wendland_tank.quantity == "u"]
     assert len(rows) == 3
     assert (rows.amplitude_error.abs() < 0.10).all(), rows.amplitude_error.tolist()

@@ -61,6 +61,7 @@ def test_wave_scene_of_the_grid_loads_and_gives_the_steady_window(tmp_path):
     import yaml
 
     from analysis.harmonics import steady_window
+    from analysis.wave_tank import REFLECTION_MARGIN_PERIODS
     from solver.scenes import build_scene, load_config
 
     module, settings = wave_scene_generator()
@@ -71,7 +72,7 @@ def test_wave_scene_of_the_grid_loads_and_gives_the_steady_window(tmp_path):
     scene = build_scene(cfg)
     omega = scene.attributes["wave_omega"][0]
     x_far = max(scene.probes.gauge_x)
-    window = steady_window(x_far, omega, cfg.tank.depth, scene.attributes["paddle_ramp_duration"][0], reflection_distance=scene.attributes["tank_length"][0] - x_far, t_end=cfg.time.end)
+    window = steady_window(x_far, omega, cfg.tank.depth, scene.attributes["paddle_ramp_duration"][0], reflection_distance=scene.attributes["damping_start"][0] - x_far, t_end=cfg.time.end, reflection_margin_periods=REFLECTION_MARGIN_PERIODS)
     assert window.n_periods >= settings["window_periods"], window
 
 

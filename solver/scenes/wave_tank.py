@@ -13,6 +13,10 @@ Layout (x along the tank, z up, still water at z = 0, bottom at z = -d):
   wall at x = tank.length, three layers each.
 * damping layer: the last ``damping.length`` metres before the end wall (default: one
   wavelength), velocities relaxed at rate max_rate xi^2, max_rate = damping.strength * omega.
+  The layer reflects a little (measured: 1.7 points of the first harmonic at the gauge nearest
+  it, ISPH, kd = 2.5, d/dx = 20), so the default tank puts its start far enough beyond the
+  farthest station that its reflection returns there only after ``REFLECTION_FREE_PERIODS``
+  steady periods (``reflection_free_gap``); ``analysis.wave_tank`` ends each probe's window there.
 * stations: at each x/L in ``stations.gauges_wavelengths`` a wave gauge ``eta_<x/L>L``; under the
   station ``stations.profile_wavelengths`` a column of ``stations.profile_points`` velocity and
   pressure probes from one spacing above the bottom to below the wave trough (the probe's kernel
@@ -31,7 +35,7 @@ from ..damping import DampingLayer
 from ..geometry import fill_rectangle, hydrostatic_density, lattice_count
 from ..motion import PrescribedMotion, RampedSine
 from ..particles import BOUNDARY, FIXED_WALL_GROUP, FLUID, FLUID_GROUP, ParticleSet, make_particles
-from ..wave_theory import piston_height_to_stroke, wavenumber
+from ..wave_theory import group_velocity, piston_height_to_stroke, wavenumber
 from .common import Diagnostic, ProbePoint, Scene, common_schema, probe_layout, require_particle_budget, require_resolved, sound_speed
 
 NAME = "wave_tank"
@@ -41,13 +45,28 @@ PADDLE_GROUP = 1
 #: Miche's limit for a progressive wave: H/L = 0.142 tanh(kd)
 BREAKING_STEEPNESS = 0.142
 LAYERS = 3
+#: whole steady periods the farthest station of the default tank sees before a reflection from the
+#: start of the damping layer can return to it
+REFLECTION_FREE_PERIODS = 3
+
+
+def reflection_free_gap(omega: float, depth: float, g: float, ramp_periods: float, periods: float = REFLECTION_FREE_PERIODS) -> float:
+    """Distance from a station to the start of the damping layer such that a reflection from there
+    leaves the station ``periods`` whole steady periods: the window of ``analysis.wave_tank`` opens
+    once the front (at the group velocity cg), the ramp and one period of margin have passed, and
+    closes one period before the reflection, which travels the gap twice at cg, is back. At least
+    one wavelength."""
+    period = 2.0 * math.pi / omega
+    wavelength = 2.0 * math.pi / float(wavenumber(omega, depth, g))
+    cg = float(group_velocity(omega, depth, g))
+    return max(wavelength, 0.5 * cg * (ramp_periods + 1.0 + periods + 1.0) * period)
 
 SCHEMA = with_defaults(
     {
         **common_schema(NAME),
         "tank": {
             "depth": Field(0.5, "still-water depth d", float, gt=0.0, unit="m"),
-            "length": Field(None, "from the paddle's mean position to the end wall (null: the farthest station + one wavelength + the damping layer)", float, gt=0.0, unit="m", nullable=True),
+            "length": Field(None, "from the paddle's mean position to the end wall (null: the farthest station + the reflection-free gap + the damping layer)", float, gt=0.0, unit="m", nullable=True),
             "height": Field(0.8, "height of the paddle and the end wall above the bottom", float, gt=0.0, unit="m"),
         },
         "wave": {
@@ -116,7 +135,8 @@ def build(cfg) -> Scene:
         raise ConfigError("damping.length", f"must be at least one wavelength, L = {wavelength:.4g} m, or the layer reflects; got {damping_length:g}")
     stations = [float(s) for s in st.gauges_wavelengths]
     farthest = max(stations + ([st.profile_wavelengths] if st.profile_wavelengths is not None else []), default=0.0)
-    length = tank.length if tank.length is not None else lattice_count((farthest + 1.0) * wavelength + damping_length, dx) * dx + dx
+    gap = reflection_free_gap(omega, d, g, cfg.wave.ramp_periods)
+    length = tank.length if tank.length is not None else lattice_count(farthest * wavelength + gap + damping_length, dx) * dx + dx
     length = lattice_count(length, dx) * dx  # the end wall on the lattice
     damping_start = length - damping_length
     if damping_start <= 0.0:

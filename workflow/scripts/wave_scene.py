@@ -6,10 +6,10 @@ rest of the ``wave_tank`` section. The simulated time
 is chosen so that the farthest gauge sees ``window_periods`` whole periods of steady wave: the
 front, leaving the paddle at t = 0 at the group velocity, arrives at x / cg, the ramp and one
 period of margin pass (as in analysis.harmonics.steady_window), then the window. The tank is made
-long enough that a reflection from the end wall (the analysis's conservative bound: it treats the
-damping layer as if it reflected everything) cannot return to that gauge before the window ends:
-the wall lies at least cg (ramp + 1 + window) T / 2 beyond it, and at least the damping layer
-plus half a wavelength.
+long enough that a reflection from the start of the damping layer (which reflects a little; the
+analysis ends each window where one could return) cannot reach that gauge before the window
+ends: the layer starts ``reflection_free_gap`` beyond it, cg (ramp + 1 + window) T / 2 and at
+least a wavelength, and is the scene's default one wavelength long.
 """
 
 import argparse
@@ -19,6 +19,7 @@ from pathlib import Path
 import yaml
 
 from solver.scenes.common import common_schema
+from solver.scenes.wave_tank import reflection_free_gap
 from solver.wave_theory import G, group_velocity
 
 
@@ -83,9 +84,9 @@ def scene(method: dict, kd: float, depth_over_dx: float, settings: dict) -> dict
     stations = [float(s) for s in settings["gauges_wavelengths"]]
     x_far = max(stations) * wavelength
     cg = float(group_velocity(omega, depth, g))
-    steady = (ramp_periods + 1 + int(settings["window_periods"])) * period
-    end = math.ceil((x_far / cg + steady) * 1000.0) / 1000.0
-    to_wall = max(0.5 * cg * steady, 1.5 * wavelength)
+    window_periods = int(settings["window_periods"])
+    end = math.ceil((x_far / cg + (ramp_periods + 1 + window_periods) * period) * 1000.0) / 1000.0
+    to_wall = reflection_free_gap(omega, depth, g, ramp_periods, window_periods) + wavelength  # the default layer: one wavelength
     dx = depth / depth_over_dx
     length = math.ceil((x_far + to_wall) / dx) * dx
     return {
