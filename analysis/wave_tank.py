@@ -44,12 +44,10 @@ from analysis import wavemaker as wm
 from analysis.harmonics import fit_harmonics, steady_window
 from analysis.outputs import table_command
 from solver.scenes.common import common_schema
+from solver.scenes.wave_tank import REFLECTION_MARGIN_PERIODS
 
 N_EVANESCENT = 40
 N_HARMONICS = 3  # fitted, so that the third harmonic does not leak into the first two
-# The reflection's precursors arrive ahead of its group-velocity front, as the incident wave's do
-# (measured: a 2% reflection 0.7-1.1 periods early, ISPH kd = 2.5, d/dx = 20): one period of margin
-REFLECTION_MARGIN_PERIODS = 1.0
 
 COLUMNS = [
     "quantity", "probe", "x", "z", "harmonic", "amplitude", "amplitude_theory", "amplitude_error",

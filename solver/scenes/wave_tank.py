@@ -48,18 +48,22 @@ LAYERS = 3
 #: whole steady periods the farthest station of the default tank sees before a reflection from the
 #: start of the damping layer can return to it
 REFLECTION_FREE_PERIODS = 3
+#: periods by which a window closes before a reflection's group-velocity front is back: its
+#: dispersive precursors arrive ahead of it (measured: a 2% reflection 0.7-1.1 periods early, ISPH
+#: kd = 2.5, d/dx = 20); analysis.wave_tank closes its windows by it, the default tank makes room
+REFLECTION_MARGIN_PERIODS = 1.0
 
 
 def reflection_free_gap(omega: float, depth: float, g: float, ramp_periods: float, periods: float = REFLECTION_FREE_PERIODS) -> float:
     """Distance from a station to the start of the damping layer such that a reflection from there
     leaves the station ``periods`` whole steady periods: the window of ``analysis.wave_tank`` opens
     once the front (at the group velocity cg), the ramp and one period of margin have passed, and
-    closes one period before the reflection, which travels the gap twice at cg, is back. At least
-    one wavelength."""
+    closes ``REFLECTION_MARGIN_PERIODS`` before the reflection, which travels the gap twice at cg,
+    is back. At least one wavelength."""
     period = 2.0 * math.pi / omega
     wavelength = 2.0 * math.pi / float(wavenumber(omega, depth, g))
     cg = float(group_velocity(omega, depth, g))
-    return max(wavelength, 0.5 * cg * (ramp_periods + 1.0 + periods + 1.0) * period)
+    return max(wavelength, 0.5 * cg * (ramp_periods + 1.0 + periods + REFLECTION_MARGIN_PERIODS) * period)
 
 SCHEMA = with_defaults(
     {

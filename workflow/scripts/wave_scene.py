@@ -8,8 +8,8 @@ front, leaving the paddle at t = 0 at the group velocity, arrives at x / cg, the
 period of margin pass (as in analysis.harmonics.steady_window), then the window. The tank is made
 long enough that a reflection from the start of the damping layer (which reflects a little; the
 analysis ends each window where one could return) cannot reach that gauge before the window
-ends: the layer starts ``reflection_free_gap`` beyond it, cg (ramp + 1 + window) T / 2 and at
-least a wavelength, and is the scene's default one wavelength long.
+ends: the layer starts ``reflection_free_gap`` beyond it (cg (ramp + 1 + window + margin) T / 2,
+at least a wavelength) and is the scene's default one wavelength long.
 """
 
 import argparse
