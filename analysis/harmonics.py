@@ -30,6 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from analysis.wavemaker import G, group_velocity
+from solver.scenes.wave_tank import FRONT_MARGIN_PERIODS
 
 __all__ = ["HarmonicFit", "SteadyWindow", "fit_harmonics", "steady_window"]
 
@@ -210,7 +211,7 @@ def steady_window(
         raise ValueError("x and ramp_duration must be >= 0")
     period = 2 * math.pi / omega
     cg = float(group_velocity(omega, depth, g))
-    start = x / cg + ramp_duration + period
+    start = x / cg + ramp_duration + FRONT_MARGIN_PERIODS * period
 
     limits: list[tuple[float, str]] = []
     if t_end is not None:

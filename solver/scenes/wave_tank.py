@@ -48,6 +48,9 @@ LAYERS = 3
 #: whole steady periods the farthest station of the default tank sees before a reflection from the
 #: start of the damping layer can return to it
 REFLECTION_FREE_PERIODS = 3
+#: periods past the ramp's passage after which a window opens: the front's dispersive smearing
+#: (analysis.harmonics.steady_window; the default tank and the study's run lengths allow for it)
+FRONT_MARGIN_PERIODS = 1.0
 #: periods by which a window closes before a reflection's group-velocity front is back: its
 #: dispersive precursors arrive ahead of it (measured: a 2% reflection 0.7-1.1 periods early, ISPH
 #: kd = 2.5, d/dx = 20); analysis.wave_tank closes its windows by it, the default tank makes room
@@ -63,7 +66,7 @@ def reflection_free_gap(omega: float, depth: float, g: float, ramp_periods: floa
     period = 2.0 * math.pi / omega
     wavelength = 2.0 * math.pi / float(wavenumber(omega, depth, g))
     cg = float(group_velocity(omega, depth, g))
-    return max(wavelength, 0.5 * cg * (ramp_periods + 1.0 + periods + REFLECTION_MARGIN_PERIODS) * period)
+    return max(wavelength, 0.5 * cg * (ramp_periods + FRONT_MARGIN_PERIODS + periods + REFLECTION_MARGIN_PERIODS) * period)
 
 SCHEMA = with_defaults(
     {

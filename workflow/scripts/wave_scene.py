@@ -19,7 +19,7 @@ from pathlib import Path
 import yaml
 
 from solver.scenes.common import common_schema
-from solver.scenes.wave_tank import reflection_free_gap
+from solver.scenes.wave_tank import FRONT_MARGIN_PERIODS, reflection_free_gap
 from solver.wave_theory import G, group_velocity
 
 
@@ -85,7 +85,7 @@ def scene(method: dict, kd: float, depth_over_dx: float, settings: dict) -> dict
     x_far = max(stations) * wavelength
     cg = float(group_velocity(omega, depth, g))
     window_periods = int(settings["window_periods"])
-    end = math.ceil((x_far / cg + (ramp_periods + 1 + window_periods) * period) * 1000.0) / 1000.0
+    end = math.ceil((x_far / cg + (ramp_periods + FRONT_MARGIN_PERIODS + window_periods) * period) * 1000.0) / 1000.0
     to_wall = reflection_free_gap(omega, depth, g, ramp_periods, window_periods) + wavelength  # the default layer: one wavelength
     dx = depth / depth_over_dx
     length = math.ceil((x_far + to_wall) / dx) * dx
