@@ -7,7 +7,10 @@ Input: the CSV of ``python -m analysis.wave_tank`` over all runs of the grid. Ou
   wavelengths out, the largest velocity and dynamic-pressure amplitude errors over the probe
   column, pointwise (relative to the theory at that depth) and as a profile (the largest
   deviation over the column relative to the column's largest theoretical amplitude), the height
-  decay per wavelength, the surface-row model's height error at the run's kd and d/dx
+  decay per wavelength, the same worst height error against linear theory's own transient over
+  each window and the largest such window bias (``analysis.paddle_transient``: what an exact
+  linear solver would read in the same window; the verdict stays on the steady theory, which
+  is the issue's target), the surface-row model's height error at the run's kd and d/dx
   (``analysis.surface_row``: the first-order error of a particle surface whose free-surface
   condition acts on its top row, against which ISPH's measured excess is read), whether the run meets issue #4's targets (``TARGETS``: worst height and
   phase at one to two wavelengths, profile errors), run time and size. The profile measure is
@@ -86,6 +89,8 @@ def summary(table: pd.DataFrame) -> pd.DataFrame:
             height_error_1L=float(gauge.amplitude_error.iloc[0]) if len(gauge) else np.nan,
             phase_error_deg_1L=float(gauge.phase_error_deg.iloc[0]) if len(gauge) else np.nan,
             worst_height_error_1to2L=worst_of(far.amplitude_error), worst_phase_error_deg_1to2L=worst_of(far.phase_error_deg),
+            worst_height_error_vs_transient_1to2L=worst_of(far.amplitude_error_vs_transient),
+            worst_linear_window_bias_1to2L=worst_of(far.linear_window_bias),
             worst_u_error=worst("u"), worst_w_error=worst("w"), worst_dynamic_pressure_error=worst("dynamic_pressure"),
             height_decay_per_wavelength=float(decay.amplitude.iloc[0]) if len(decay) else np.nan,
             surface_row_model_height_error=surface_row_prediction(float(first.kd), float(first.d_over_dx)).height_error,

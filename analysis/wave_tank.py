@@ -12,6 +12,14 @@ Reads one solver output file (netCDF) and returns a table with one row per compa
 * ``height_decay_per_wavelength``: 1 - H(x + L)/H(x) from a least-squares fit of ln H against x
   over the gauges at x >= L/2 (theory: 0, linear theory has no dissipation).
 
+First-harmonic elevation rows also carry linear theory's own error over the fit's window
+(``analysis.paddle_transient``: the run's ramped paddle motion carried to the gauge by linear
+theory and fitted over the same window): ``linear_window_bias`` is how far that fit is from the
+steady amplitude, the part of ``amplitude_error`` that an exact linear solver would show too, and
+``amplitude_error_vs_transient`` / ``phase_error_vs_transient_deg`` are the errors against it. The
+window starts one period after the front passes at the group velocity; at the far gauge the front's
+ringing is still in it (kd = 2, 2 L: +0.76% in amplitude).
+
 Each run's rows carry its Ursell number H L^2 / d^3. Where it is large the first harmonic is not
 a linear quantity: at kd = 0.6 and H/L = 0.02 (U = 23) the second harmonic reaches 46% of the
 first, and the first harmonic trades energy with the free second harmonic over their beat length
@@ -42,7 +50,9 @@ import xarray as xr
 
 from analysis import wavemaker as wm
 from analysis.harmonics import fit_harmonics, steady_window
+from analysis.paddle_transient import window_bias
 from analysis.outputs import table_command
+from solver.motion import RampedSine
 from solver.scenes.common import common_schema
 from solver.scenes.wave_tank import REFLECTION_MARGIN_PERIODS
 
@@ -52,7 +62,7 @@ N_HARMONICS = 3  # fitted, so that the third harmonic does not leak into the fir
 COLUMNS = [
     "quantity", "probe", "x", "z", "harmonic", "amplitude", "amplitude_theory", "amplitude_error",
     "phase_deg", "phase_theory_deg", "phase_error_deg", "amplitude_stderr", "window_start", "window_end",
-    "residual_rms", "note",
+    "residual_rms", "linear_window_bias", "amplitude_error_vs_transient", "phase_error_vs_transient_deg", "note",
 ]
 
 
@@ -83,6 +93,7 @@ class WaveRun:
         self.t_end = float(self.time[-1])
         # runs made before the paddle could stop have no such variable: their paddle never stops
         self.stop = float(ds["paddle_stop_time"]) if "paddle_stop_time" in ds else math.nan
+        self.paddle = RampedSine(amplitude=0.5 * self.stroke, omega=self.omega, ramp=self.ramp, stop=self.stop if math.isfinite(self.stop) else math.inf)
 
     def window(self, x: float):
         t_end = self.t_end
@@ -103,33 +114,56 @@ class WaveRun:
         return fit_harmonics(self.time[sel], values[sel], self.omega, N_HARMONICS), None
 
 
-def _row(quantity, probe, x, z, harmonic, fit, theory: complex, note=""):
+def _row(quantity, probe, x, z, harmonic, fit, theory: complex, note="", transient: complex | None = None):
+    """One comparison row. ``transient``: for a first-harmonic elevation, linear theory's own
+    amplitude over the fit's window (the steady amplitude with the ramped front's share added,
+    ``analysis.paddle_transient``), against which ``*_vs_transient`` errors are taken."""
+    empty = dict(linear_window_bias=np.nan, amplitude_error_vs_transient=np.nan, phase_error_vs_transient_deg=np.nan)
     if fit is None:
         return dict(quantity=quantity, probe=probe, x=x, z=z, harmonic=harmonic, amplitude=np.nan,
                     amplitude_theory=abs(theory), amplitude_error=np.nan, phase_deg=np.nan,
                     phase_theory_deg=math.degrees(np.angle(theory)), phase_error_deg=np.nan,
-                    amplitude_stderr=np.nan, window_start=np.nan, window_end=np.nan, residual_rms=np.nan, note=note)
+                    amplitude_stderr=np.nan, window_start=np.nan, window_end=np.nan, residual_rms=np.nan, note=note, **empty)
     n = harmonic - 1
     amp, phase = float(fit.amplitude[n]), float(fit.phase[n])
     th_amp, th_phase = abs(theory), float(np.angle(theory))
-    return dict(
+    row = dict(
         quantity=quantity, probe=probe, x=x, z=z, harmonic=harmonic, amplitude=amp, amplitude_theory=th_amp,
         amplitude_error=amp / th_amp - 1.0 if th_amp > 0 else np.nan,
         phase_deg=math.degrees(phase), phase_theory_deg=math.degrees(th_phase),
         phase_error_deg=_wrap_deg(math.degrees(phase - th_phase)),
         amplitude_stderr=float(fit.amplitude_stderr[n]), window_start=fit.window[0], window_end=fit.window[1],
-        residual_rms=fit.residual_rms, note=note,
+        residual_rms=fit.residual_rms, note=note, **empty,
     )
+    if transient is not None:
+        row.update(
+            linear_window_bias=abs(transient) / th_amp - 1.0 if th_amp > 0 else np.nan,
+            amplitude_error_vs_transient=amp / abs(transient) - 1.0 if abs(transient) > 0 else np.nan,
+            phase_error_vs_transient_deg=_wrap_deg(math.degrees(phase - float(np.angle(transient)))),
+        )
+    return row
 
 
 def elevation_rows(run: WaveRun) -> list[dict]:
     ds, rows = run.ds, []
+    fits = []
     for g in range(ds.sizes.get("gauge", 0)):
         name, x = str(ds["gauge_name"].values[g]), float(ds["gauge_x"].values[g])
-        fit, reason = run.fit(x, ds["elevation"].values[:, g])
+        fits.append((name, x, *run.fit(x, ds["elevation"].values[:, g])))
+    # the progressive mode's transient over each window; the evanescent modes are steady there
+    fitted = {x: fit.window for _, x, fit, _ in fits if fit is not None}
+    biases = {}
+    if fitted:
+        ratios = window_bias(list(fitted), run.time, list(fitted.values()), run.paddle, run.depth, n_harmonics=N_HARMONICS, g=run.g)
+        biases = dict(zip(fitted, ratios))
+    for name, x, fit, reason in fits:
         first = complex(wm.elevation_amplitude(x, run.omega, run.depth, stroke=run.stroke, n_evanescent=N_EVANESCENT, g=run.g))
         second = complex(wm.second_harmonic_amplitude(x, run.height, run.omega, run.depth, g=run.g))
-        rows.append(_row("elevation", name, x, 0.0, 1, fit, first, reason or ""))
+        transient = None
+        if fit is not None:
+            progressive = complex(wm.elevation_amplitude(x, run.omega, run.depth, stroke=run.stroke, n_evanescent=0, g=run.g))
+            transient = first + (biases[x] - 1.0) * progressive
+        rows.append(_row("elevation", name, x, 0.0, 1, fit, first, reason or "", transient=transient))
         rows.append(_row("elevation", name, x, 0.0, 2, fit, second, reason or "bound Stokes + Madsen free harmonic"))
     return rows
 

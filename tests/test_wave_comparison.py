@@ -13,12 +13,17 @@ import pytest
 import xarray as xr
 
 from analysis import wavemaker as wm
+from analysis.paddle_transient import progressive_elevation
 from analysis.wave_tank import N_EVANESCENT, compare
+from solver.motion import RampedSine
 
 DEPTH, KD, STEEPNESS, G, RHO = 0.5, 1.0, 0.02, 9.81, 1000.0
 
 
-def synthetic_run(path, decay_rate=0.0):
+def synthetic_run(path, decay_rate=0.0, transient=False):
+    """A run whose probes carry the steady theory; with ``transient``, its gauges carry linear
+    theory's signal of the ramped paddle instead (analysis.paddle_transient: the progressive
+    mode's transient plus the steady evanescent modes), the second harmonic left out."""
     k = KD / DEPTH
     omega = math.sqrt(G * k * math.tanh(KD))
     wavelength = 2 * math.pi / k
@@ -37,6 +42,10 @@ def synthetic_run(path, decay_rate=0.0):
     e1 = wm.elevation_amplitude(gx, omega, DEPTH, stroke=stroke, n_evanescent=N_EVANESCENT)
     e2 = wm.second_harmonic_amplitude(gx, height, omega, DEPTH)
     elevation = field(e1, gx) + np.real(e2[None, :] * rot**2)
+    if transient:
+        paddle = RampedSine(amplitude=stroke / 2, omega=omega, ramp=2 * period)
+        e1_progressive = wm.elevation_amplitude(gx, omega, DEPTH, stroke=stroke, n_evanescent=0)
+        elevation = progressive_elevation(gx, t, paddle, DEPTH, g=G).T + field(e1 - e1_progressive, gx)
     uu, ww = wm.velocity_amplitude(px, pz, omega, DEPTH, stroke=stroke, n_evanescent=N_EVANESCENT)
     pd_ = wm.dynamic_pressure_amplitude(px, pz, omega, DEPTH, stroke=stroke, n_evanescent=N_EVANESCENT)
     scalars = dict(wave_omega=omega, tank_depth=DEPTH, paddle_stroke=stroke, paddle_ramp_duration=2 * period,
@@ -76,6 +85,21 @@ def test_theory_compares_with_zero_error(tmp_path):
     decay = table[table.quantity == "height_decay_per_wavelength"].amplitude.iloc[0]
     # the far field of linear theory does not decay; the evanescent modes have died out by L/2
     assert abs(decay) < 1e-6
+
+
+def test_a_gauge_that_sees_linear_theorys_transient_has_no_error_against_it(tmp_path):
+    """The gauges carry the linear transient of the run's ramped paddle: its error against the
+    steady theory is the window's own bias (``linear_window_bias``), and against the transient it
+    is zero up to the transient's record interpolation (7.5e-5, see tests/test_paddle_transient.py)."""
+    synthetic_run(tmp_path / "transient.nc", transient=True)
+    gauges = compare(tmp_path / "transient.nc").query("quantity == 'elevation' and harmonic == 1")
+    gauges = gauges[gauges.amplitude_error.notna()]  # 0.5 to 1.5 L: the 2 L gauge has no window
+    assert len(gauges) == 3
+    assert gauges.amplitude_error_vs_transient.abs().max() < 2e-4
+    assert gauges.phase_error_vs_transient_deg.abs().max() < 0.02
+    np.testing.assert_allclose(gauges.amplitude_error, gauges.linear_window_bias, atol=2e-4)
+    # the test can fail: the far gauge's window starts one period behind the ramped front
+    assert gauges.linear_window_bias.abs().max() > 1e-3
 
 
 def test_decay_per_wavelength_is_measured(tmp_path):

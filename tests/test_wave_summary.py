@@ -2,21 +2,24 @@
 
 import numpy as np
 import pandas as pd
+import pytest
 
 from analysis.wave_figures import TARGETS, gauge_wavelengths, summary
 
 Z = np.linspace(-0.49, -0.05, 8)
 
 
-def run_table(run="r", status="ok", heights=None, phases=None, w_bottom_error=0.0, u_error=0.0):
+def run_table(run="r", status="ok", heights=None, phases=None, w_bottom_error=0.0, u_error=0.0, window_biases=None):
     """One run's comparison rows: first-harmonic gauges at 0.5 to 2 L (relative height errors and
     phase errors given per gauge) and u, w, p_dyn columns whose theory is cosh / sinh shaped."""
     heights = heights or {0.5: 0.0, 1.0: 0.0, 1.5: 0.0, 2.0: 0.0}
     phases = phases or {x: 0.0 for x in heights}
+    window_biases = window_biases or {x: 0.0 for x in heights}
     rows = []
     base = dict(run=run, solver="isph", method="isph", kd=1.0, steepness=0.02, d_over_dx=40, wall_time_loop_s=10.0, n_particles=100, status=status)
     for x, e in heights.items():
-        rows.append(dict(base, quantity="elevation", probe=f"eta_{x:.2f}L", harmonic=1, z=0.0, amplitude=0.01 * (1 + e), amplitude_theory=0.01, amplitude_error=e, phase_error_deg=phases[x]))
+        rows.append(dict(base, quantity="elevation", probe=f"eta_{x:.2f}L", harmonic=1, z=0.0, amplitude=0.01 * (1 + e), amplitude_theory=0.01, amplitude_error=e, phase_error_deg=phases[x],
+                         linear_window_bias=window_biases[x], amplitude_error_vs_transient=(1 + e) / (1 + window_biases[x]) - 1))
         rows.append(dict(base, quantity="elevation", probe=f"eta_{x:.2f}L", harmonic=2, z=0.0, amplitude=0.001, amplitude_theory=0.0005, amplitude_error=1.0, phase_error_deg=90.0))
     k, d = 1.0 / 0.5, 0.5
     for q, shape in (("u", np.cosh(k * (Z + d))), ("w", np.sinh(k * (Z + d))), ("dynamic_pressure", np.cosh(k * (Z + d)))):
@@ -54,6 +57,15 @@ def test_height_and_phase_are_judged_over_one_to_two_wavelengths_only():
     assert v == (False, False, True)
     assert row.worst_height_error_1to2L == -0.035 and row.worst_phase_error_deg_1to2L == -10.5
     assert row.height_error_1L == 0.0  # the one-wavelength column is unchanged
+
+
+def test_the_window_bias_is_reported_but_the_verdict_stays_on_the_steady_theory():
+    # +3.5% at 2 L of which linear theory's own window reads +0.8%: against the transient it is
+    # +2.68%, but the issue's target is the steady wave, so the run misses it
+    row, v = verdict(run_table(heights={0.5: 0.0, 1.0: 0.01, 1.5: 0.02, 2.0: 0.035}, window_biases={0.5: 0.0, 1.0: 0.0, 1.5: -0.002, 2.0: 0.008}))
+    assert not v[0]
+    assert row.worst_linear_window_bias_1to2L == 0.008
+    assert row.worst_height_error_vs_transient_1to2L == pytest.approx(1.035 / 1.008 - 1, rel=1e-12)
 
 
 def test_profiles_are_judged_against_the_columns_scale():
