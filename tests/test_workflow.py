@@ -146,6 +146,32 @@ def test_wave_scene_method_sets_the_wcsph_wall_model(tmp_path):
     assert not (tmp_path / "x.yaml").exists()
 
 
+def test_wave_scene_method_sets_the_wcsph_gradient_correction(tmp_path):
+    """A WCSPH method's ``gradient_correction`` becomes the scene's wcsph.gradient_correction
+    (default off) next to its wall model; a non-boolean, or the key on an ISPH method, is refused."""
+    import pytest
+    import yaml
+
+    from solver.scenes import load_config
+
+    module, settings = wave_scene_generator()
+    settings["methods"]["kgc"] = {"solver": "wcsph", "boundary": "extrapolated", "gradient_correction": True}
+    out = tmp_path / "scene.yaml"
+    args = ["--kd", "1.0", "--depth-over-dx", "10", "--settings"]
+    assert module.main(["--method", "kgc", *args, yaml.safe_dump(settings), "-o", str(out)]) == 0
+    config = load_config(str(out))
+    assert config.wcsph.gradient_correction is True and config.wcsph.boundary == "extrapolated"
+    assert module.main(["--method", "wcsph", *args, yaml.safe_dump(settings), "-o", str(out)]) == 0
+    assert load_config(str(out)).wcsph.gradient_correction is False
+    settings["methods"]["maybe"] = {"solver": "wcsph", "gradient_correction": "yes"}
+    with pytest.raises(SystemExit, match="methods.maybe.gradient_correction is 'yes'; use true or false"):
+        module.main(["--method", "maybe", *args, yaml.safe_dump(settings), "-o", str(tmp_path / "x.yaml")])
+    settings["methods"]["isph_kgc"] = {"solver": "isph", "gradient_correction": True}
+    with pytest.raises(SystemExit, match="methods.isph_kgc.gradient_correction is a WCSPH option"):
+        module.main(["--method", "isph_kgc", *args, yaml.safe_dump(settings), "-o", str(tmp_path / "x.yaml")])
+    assert not (tmp_path / "x.yaml").exists()
+
+
 def test_sway_scene_of_the_grid_gives_the_force_its_steady_window(tmp_path):
     """The sway generator writes a valid sway_section scene whose simulated time and tank give
     the force fit the configured number of whole periods before a reflection could return."""

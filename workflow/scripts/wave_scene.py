@@ -1,7 +1,8 @@
 """Write the scene file of one wave-tank run of the study grid (method, kd, d/dx).
 
 A method is a named entry of the study configuration's ``wave_tank.methods``: the solver and,
-optionally, the kernel, h/dx, the Courant number, the viscosity model and (WCSPH) the wall model (the scene defaults otherwise). Everything else comes from the
+optionally, the kernel, h/dx, the Courant number, the viscosity model and (WCSPH) the wall model
+and the kernel gradient correction of the pressure term (the scene defaults otherwise). Everything else comes from the
 rest of the ``wave_tank`` section. The simulated time
 is chosen so that the farthest gauge sees ``window_periods`` whole periods of steady wave: the
 front, leaving the paddle at t = 0 at the group velocity, arrives at x / cg, the ramp and one
@@ -23,13 +24,14 @@ from solver.scenes.wave_tank import FRONT_MARGIN_PERIODS, reflection_free_gap
 from solver.wave_theory import G, group_velocity
 
 
-METHOD_KEYS = {"solver", "kernel", "h_over_dx", "cfl", "viscosity", "boundary"}
+METHOD_KEYS = {"solver", "kernel", "h_over_dx", "cfl", "viscosity", "boundary", "gradient_correction"}
+WCSPH_ONLY_KEYS = ("boundary", "gradient_correction")
 VISCOSITY_MODELS = common_schema("wave_tank")["fluid"]["viscosity"].choices
 WALL_MODELS = common_schema("wave_tank")["wcsph"]["boundary"].choices
 
 
 def method_keys(method: dict, dx: float) -> dict:
-    """The scene keys a method sets: solver, and kernel, resolution, viscosity and wall model where given."""
+    """The scene keys a method sets: solver, and kernel, resolution, viscosity and the WCSPH options where given."""
     resolution = {"dx": dx}
     if "h_over_dx" in method:
         resolution["h_over_dx"] = float(method["h_over_dx"])
@@ -38,7 +40,7 @@ def method_keys(method: dict, dx: float) -> dict:
         **({"kernel": method["kernel"]} if "kernel" in method else {}),
         "resolution": resolution,
         **({"fluid": {"viscosity": method["viscosity"]}} if "viscosity" in method else {}),
-        **({"wcsph": {"boundary": method["boundary"]}} if "boundary" in method else {}),
+        **({"wcsph": wcsph} if (wcsph := {key: method[key] for key in WCSPH_ONLY_KEYS if key in method}) else {}),
     }
 
 
@@ -57,10 +59,15 @@ def method_settings(name: str, settings: dict, section: str = "wave_tank") -> di
         raise SystemExit(f"error: {section}.methods.{name} needs 'solver' and allows only {', '.join(sorted(METHOD_KEYS))}; got {', '.join(sorted(method))}")
     if "viscosity" in method and method["viscosity"] not in VISCOSITY_MODELS:
         raise SystemExit(f"error: {section}.methods.{name}.viscosity is {method['viscosity']!r}; use one of {', '.join(VISCOSITY_MODELS)}")
+    for key in WCSPH_ONLY_KEYS:
+        # ISPH's dummies always take the extrapolated pressure, as rows of its PPE, and its gradients
+        # are always renormalised: the keys would be ignored
+        if key in method and method["solver"] != "wcsph":
+            what = "a WCSPH wall model" if key == "boundary" else "a WCSPH option (ISPH always renormalises its gradients)"
+            raise SystemExit(f"error: {section}.methods.{name}.{key} is {what}; remove it from this {method['solver']} method")
+    if "gradient_correction" in method and not isinstance(method["gradient_correction"], bool):
+        raise SystemExit(f"error: {section}.methods.{name}.gradient_correction is {method['gradient_correction']!r}; use true or false")
     if "boundary" in method:
-        # ISPH's dummies always take the extrapolated pressure, as rows of its PPE: the key would be ignored
-        if method["solver"] != "wcsph":
-            raise SystemExit(f"error: {section}.methods.{name}.boundary is a WCSPH wall model; remove it from this {method['solver']} method")
         if method["boundary"] not in WALL_MODELS:
             raise SystemExit(f"error: {section}.methods.{name}.boundary is {method['boundary']!r}; use one of {', '.join(WALL_MODELS)}")
     return method
