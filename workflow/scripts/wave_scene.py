@@ -19,28 +19,35 @@ from pathlib import Path
 
 import yaml
 
+from solver.config import ConfigError, validate
 from solver.scenes.common import common_schema
 from solver.scenes.wave_tank import FRONT_MARGIN_PERIODS, reflection_free_gap
 from solver.wave_theory import G, group_velocity
 
 
-METHOD_KEYS = {"solver", "kernel", "h_over_dx", "cfl", "viscosity", "boundary", "gradient_correction"}
-WCSPH_ONLY_KEYS = ("boundary", "gradient_correction")
-VISCOSITY_MODELS = common_schema("wave_tank")["fluid"]["viscosity"].choices
-WALL_MODELS = common_schema("wave_tank")["wcsph"]["boundary"].choices
+#: the scene field (section, key) each model option of a method sets; checked against the scene schema
+METHOD_FIELDS = {"viscosity": ("fluid", "viscosity"), "boundary": ("wcsph", "boundary"), "gradient_correction": ("wcsph", "gradient_correction")}
+METHOD_KEYS = {"solver", "kernel", "h_over_dx", "cfl", *METHOD_FIELDS}
+#: options an ISPH run would ignore: its dummies always take the extrapolated pressure, as rows of
+#: its PPE, and its gradients are always renormalised
+WCSPH_ONLY = {"boundary": "a WCSPH wall model", "gradient_correction": "a WCSPH option (ISPH always renormalises its gradients)"}
+SCENE_SCHEMA = common_schema("wave_tank")
 
 
 def method_keys(method: dict, dx: float) -> dict:
-    """The scene keys a method sets: solver, and kernel, resolution, viscosity and the WCSPH options where given."""
+    """The scene keys a method sets: solver, and kernel, resolution and the model options where given."""
     resolution = {"dx": dx}
     if "h_over_dx" in method:
         resolution["h_over_dx"] = float(method["h_over_dx"])
+    options: dict = {}
+    for key, (group, field) in METHOD_FIELDS.items():
+        if key in method:
+            options.setdefault(group, {})[field] = method[key]
     return {
         "solver": method["solver"],
         **({"kernel": method["kernel"]} if "kernel" in method else {}),
         "resolution": resolution,
-        **({"fluid": {"viscosity": method["viscosity"]}} if "viscosity" in method else {}),
-        **({"wcsph": wcsph} if (wcsph := {key: method[key] for key in WCSPH_ONLY_KEYS if key in method}) else {}),
+        **options,
     }
 
 
@@ -57,19 +64,18 @@ def method_settings(name: str, settings: dict, section: str = "wave_tank") -> di
     unknown = set(method) - METHOD_KEYS
     if unknown or "solver" not in method:
         raise SystemExit(f"error: {section}.methods.{name} needs 'solver' and allows only {', '.join(sorted(METHOD_KEYS))}; got {', '.join(sorted(method))}")
-    if "viscosity" in method and method["viscosity"] not in VISCOSITY_MODELS:
-        raise SystemExit(f"error: {section}.methods.{name}.viscosity is {method['viscosity']!r}; use one of {', '.join(VISCOSITY_MODELS)}")
-    for key in WCSPH_ONLY_KEYS:
-        # ISPH's dummies always take the extrapolated pressure, as rows of its PPE, and its gradients
-        # are always renormalised: the keys would be ignored
+    for key, what in WCSPH_ONLY.items():
         if key in method and method["solver"] != "wcsph":
-            what = "a WCSPH wall model" if key == "boundary" else "a WCSPH option (ISPH always renormalises its gradients)"
             raise SystemExit(f"error: {section}.methods.{name}.{key} is {what}; remove it from this {method['solver']} method")
-    if "gradient_correction" in method and not isinstance(method["gradient_correction"], bool):
-        raise SystemExit(f"error: {section}.methods.{name}.gradient_correction is {method['gradient_correction']!r}; use true or false")
-    if "boundary" in method:
-        if method["boundary"] not in WALL_MODELS:
-            raise SystemExit(f"error: {section}.methods.{name}.boundary is {method['boundary']!r}; use one of {', '.join(WALL_MODELS)}")
+    for key, (group, field) in METHOD_FIELDS.items():
+        if key not in method:
+            continue
+        spec = SCENE_SCHEMA[group][field]
+        try:  # the scene schema's own check, so that a method is refused before any scene file is written
+            validate({field: method[key]}, {field: spec}, group)
+        except ConfigError:
+            allowed = "true or false" if spec.type is bool else spec.describe_range()
+            raise SystemExit(f"error: {section}.methods.{name}.{key} is {method[key]!r}; use {allowed}") from None
     return method
 
 
