@@ -341,6 +341,27 @@ def test_wcsph_with_extrapolated_walls_meets_issue_4_at_the_first_gauge(wcsph_we
     assert (rows.phase_error_deg.abs() < 10.0).all(), rows.phase_error_deg.tolist()
 
 
+@pytest.fixture(scope="module")
+def wcsph_study_corrected_tank(tmp_path_factory):
+    return coarse_comparison(tmp_path_factory, "wcsph", WENDLAND + EXTRAPOLATED_WALLS + ["wcsph.gradient_correction=true"])
+
+
+def test_the_studys_corrected_wcsph_makes_the_linear_wave_at_the_first_gauge(wcsph_study_corrected_tank):
+    """The study's wcsph_corrected method (Wendland C2 1.7 dx, laminar, extrapolated walls, the
+    pressure term's gradient correction), the only place where the three run together in the
+    tank. Measured: +2.58% at x = L/2, -0.5 degrees; u at three depths +3.7%, +2.4%, -4.7%, within
+    2.5 degrees. The bounds are 5% for the height (the wave is 1.3 dx high here: the extrapolated
+    plain run above is -0.12%, and what the correction buys, less decay, shows only farther down
+    the tank, README) and the velocity tests' 10% and 10 degrees."""
+    row = first_harmonic_elevation(wcsph_study_corrected_tank)
+    assert abs(row.amplitude_error) < 0.05, row.amplitude_error
+    assert abs(row.phase_error_deg) < 10.0, row.phase_error_deg
+    rows = wcsph_study_corrected_tank[wcsph_study_corrected_tank.quantity == "u"]
+    assert len(rows) == 3
+    assert (rows.amplitude_error.abs() < 0.10).all(), rows.amplitude_error.tolist()
+    assert (rows.phase_error_deg.abs() < 10.0).all(), rows.phase_error_deg.tolist()
+
+
 def test_dbc_walls_cost_wave_height_and_lead_in_phase(wcsph_wendland_tank, wcsph_wendland_extrapolated_tank):
     """The same tank with DBC walls makes less wave and runs ahead: -4.81% against -0.12% and
     +8.5 against +2.5 degrees, 4.7 points and 6.0 degrees. A DBC wall's fluid keeps about a
