@@ -211,12 +211,13 @@ DEFAULT_CFL = _SCHEMA["time"]["cfl"].default
 DEFAULT_VISCOSITY = _SCHEMA["fluid"]["viscosity"].default
 DEFAULT_CONSISTENT_OPERATORS = _SCHEMA["isph"]["consistent_operators"].default
 DEFAULT_WALLS = _SCHEMA["wcsph"]["boundary"].default
+DEFAULT_GRADIENT_CORRECTION = _SCHEMA["wcsph"]["gradient_correction"].default
 
 
 def method_label(solver: str, config: dict) -> str:
     """The solver, with the kernel, h/dx, Courant number, viscosity model, (WCSPH) wall model and
-    (ISPH) operator set where they differ from the defaults: runs of one solver at two discretisations are two methods
-    in the study's tables and figures."""
+    pressure-gradient correction, and (ISPH) operator set where they differ from the defaults: runs
+    of one solver at two discretisations are two methods in the study's tables and figures."""
     kernel = config.get("kernel", DEFAULT_KERNEL)
     h_over_dx = float(config.get("resolution", {}).get("h_over_dx", DEFAULT_H_OVER_DX))
     cfl = float(config.get("time", {}).get("cfl", DEFAULT_CFL))
@@ -231,6 +232,9 @@ def method_label(solver: str, config: dict) -> str:
     walls = config.get("wcsph", {}).get("boundary", DEFAULT_WALLS)
     if solver == "wcsph" and walls != DEFAULT_WALLS:
         label += f" {walls} walls"
+    corrected = bool(config.get("wcsph", {}).get("gradient_correction", DEFAULT_GRADIENT_CORRECTION))
+    if solver == "wcsph" and corrected != DEFAULT_GRADIENT_CORRECTION:
+        label += " gradient correction" if corrected else " plain gradient"
     consistent = config.get("isph", {}).get("consistent_operators", DEFAULT_CONSISTENT_OPERATORS)
     if solver == "isph" and consistent != DEFAULT_CONSISTENT_OPERATORS:
         label += " consistent operators" if consistent else " plain operators"

@@ -161,6 +161,31 @@ def test_method_label_names_every_setting_that_differs_from_the_defaults():
     assert method_label("wcsph", {"wcsph": {"boundary": "extrapolated"}}) == "wcsph extrapolated walls"
     assert method_label("isph", {"wcsph": {"boundary": "extrapolated"}}) == "isph"  # ISPH has no wall choice
     assert method_label("isph", {"isph": {"consistent_operators": True}}) == "isph"
+    assert method_label("wcsph", {"wcsph": {"gradient_correction": True}}) == "wcsph gradient correction"
+    assert method_label("isph", {"wcsph": {"gradient_correction": True}}) == "isph"  # ISPH always renormalises
+
+
+def test_every_option_a_study_method_can_set_changes_its_label():
+    """The study's wcsph_corrected and wcsph_wendland differ only in the gradient correction; while
+    the label left it out, the figure drew the two as one method. Every model option a study
+    method may set (workflow/scripts/wave_scene.py's METHOD_FIELDS), set away from its default,
+    must change the WCSPH label."""
+    import importlib.util
+    from pathlib import Path
+
+    from analysis.wave_tank import method_label
+    from solver.scenes.common import common_schema
+
+    path = Path(__file__).resolve().parents[1] / "workflow" / "scripts" / "wave_scene.py"
+    spec = importlib.util.spec_from_file_location("wave_scene", path)
+    wave_scene = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(wave_scene)
+    schema = common_schema("wave_tank")
+    assert wave_scene.METHOD_FIELDS
+    for key, (group, field) in wave_scene.METHOD_FIELDS.items():
+        spec_ = schema[group][field]
+        other = (not spec_.default) if spec_.type is bool else next(c for c in spec_.choices if c != spec_.default)
+        assert method_label("wcsph", {group: {field: other}}) != "wcsph", key
 
 
 def test_each_window_ends_before_a_reflection_from_the_damping_layer_can_return(tmp_path):
