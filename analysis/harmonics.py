@@ -20,6 +20,18 @@ coefficients ``c_n cos + s_n sin`` one has ``C_n = c_n - i s_n``. Standard error
 residual variance ``s^2 = SSR / (M - 2N - 1)`` and the normal matrix, ``cov = s^2 (X^T X)^-1``,
 propagated to amplitude and phase by the delta method (first order in noise/amplitude); they
 assume independent residuals of equal variance. Sampling may be non-uniform.
+
+A particle solver's gauge is not that: its residual is correlated over several samples (the
+surface jitters at acoustic and particle time scales, the height wanders from period to period),
+and then those errors are too small. ``*_stderr_correlated`` allow for it: the covariance is
+Newey & West's (1987) heteroskedasticity- and autocorrelation-consistent sandwich
+``(X^T X)^-1 X^T (r r^T o K) X (X^T X)^-1`` (o elementwise), whose weights ``K_ij = max(0,
+1 - |t_i - t_j| / T)`` (Bartlett's, in time, so that they stay positive semi-definite for any
+sampling) keep the residual products of samples up to one period T apart, scaled by M / (M - 2N
+- 1) as the plain estimate is. It is right for residuals correlated over less than a period, and
+equals the plain one in expectation for independent residuals; a correlation that outlasts a
+period (a slow wander of the height) it still underestimates, and from a window of n periods it
+is itself uncertain by roughly a third of itself for n = 2 to 4.
 """
 
 from __future__ import annotations
@@ -63,6 +75,8 @@ class HarmonicFit:
     residual_rms: float  #: sqrt(SSR / M)
     window: tuple[float, float]  #: (t_start, t_end) used (s)
     n_samples: int  #: M, samples inside the window
+    amplitude_stderr_correlated: np.ndarray  #: allowing for residuals correlated up to a period apart (module docstring)
+    phase_stderr_correlated: np.ndarray  #: rad, likewise
 
     @property
     def complex_amplitude(self) -> np.ndarray:
@@ -156,13 +170,9 @@ def fit_harmonics(
     c, s = coef[1 : n_harmonics + 1], coef[n_harmonics + 1 :]
     amplitude = np.hypot(c, s)
     phase = _wrap(np.arctan2(-s, c))
-    # Delta method: A = hypot(c, s); phi = atan2(-s, c) => dphi = (s dc - c ds) / A^2.
-    ic, is_ = n, n + n_harmonics
-    var_c, var_s = cov[ic, ic], cov[is_, is_]
-    cov_cs = cov[ic, is_]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        var_a = (c * c * var_c + s * s * var_s + 2 * c * s * cov_cs) / amplitude**2
-        var_p = (s * s * var_c + c * c * var_s - 2 * c * s * cov_cs) / amplitude**4
+    var_a, var_p = _amplitude_phase_variance(cov, c, s, amplitude, n_harmonics)
+    cov_correlated = (ts.size / dof) * (r_inv @ r_inv.T) @ _correlated_meat(ts, basis, resid, 2.0 * math.pi / omega) @ (r_inv @ r_inv.T)
+    var_a_corr, var_p_corr = _amplitude_phase_variance(cov_correlated, c, s, amplitude, n_harmonics)
     return HarmonicFit(
         omega=float(omega),
         mean=float(coef[0]),
@@ -174,7 +184,36 @@ def fit_harmonics(
         residual_rms=math.sqrt(ssr / ts.size),
         window=(lo, hi),
         n_samples=int(ts.size),
+        amplitude_stderr_correlated=np.sqrt(np.abs(var_a_corr)),
+        phase_stderr_correlated=np.sqrt(np.abs(var_p_corr)),
     )
+
+
+def _amplitude_phase_variance(cov, c, s, amplitude, n_harmonics):
+    """Delta method: A = hypot(c, s), phi = atan2(-s, c) => dphi = (s dc - c ds) / A^2."""
+    ic = np.arange(1, n_harmonics + 1)
+    is_ = ic + n_harmonics
+    var_c, var_s, cov_cs = cov[ic, ic], cov[is_, is_], cov[ic, is_]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        var_a = (c * c * var_c + s * s * var_s + 2 * c * s * cov_cs) / amplitude**2
+        var_p = (s * s * var_c + c * c * var_s - 2 * c * s * cov_cs) / amplitude**4
+    return var_a, var_p
+
+
+def _correlated_meat(ts, basis, resid, lag):
+    """X^T (r r^T o K) X with Bartlett weights K_ij = max(0, 1 - |t_i - t_j| / lag), summed over
+    sample pairs in time order without forming the M x M matrix."""
+    order = np.argsort(ts, kind="stable")
+    t, xr = ts[order], basis[order] * resid[order, None]
+    meat = xr.T @ xr
+    for k in range(1, t.size):
+        weight = 1.0 - (t[k:] - t[:-k]) / lag
+        if not np.any(weight > 0.0):
+            break
+        weight = np.clip(weight, 0.0, None)
+        cross = (xr[k:] * weight[:, None]).T @ xr[:-k]
+        meat += cross + cross.T
+    return meat
 
 
 def steady_window(

@@ -133,6 +133,60 @@ def test_standard_errors_with_correlated_coefficients():
     assert np.mean(se_p) == pytest.approx(mc[1], rel=0.3)
 
 
+def ar1_noise(rng, size, rho, sigma):
+    """Stationary AR(1) noise of standard deviation sigma and lag-one correlation rho."""
+    out = np.empty(size)
+    out[0] = rng.normal(0.0, sigma)
+    innovation = rng.normal(0.0, sigma * math.sqrt(1.0 - rho * rho), size)
+    for i in range(1, size):
+        out[i] = rho * out[i - 1] + innovation[i]
+    return out
+
+
+def test_correlated_standard_errors_match_monte_carlo_where_the_plain_ones_fail():
+    """A gauge's residual correlated over a few samples (AR(1), rho = 0.8 at 40 samples a period,
+    correlation time 4.5 samples): the plain errors fall short of the scatter over draws by the
+    square root of the noise spectrum's ratio at omega to its white level, (1 - 2 rho cos(2 pi /
+    40) + rho^2) / (1 - rho^2), = 0.41 (measured 0.40); the correlated ones match it (measured
+    0.95 for the amplitude, 0.99 for the phase). 200 draws: the Monte Carlo standard deviation is
+    uncertain by 1/sqrt(2 * 199) = 5 %, the rms of the estimates by about as much; 20 % is a
+    3-sigma bound on both. The plain errors are asserted below half the scatter."""
+    rng = np.random.default_rng(7)
+    samples_per_period, periods = 40, 20
+    t = np.arange(samples_per_period * periods) * (2 * math.pi / OMEGA) / samples_per_period
+    amp, phi, sigma, rho = 0.05, 0.7, 0.004, 0.8
+    clean = synth(t, 0.0, [amp, 0.005], [phi, 0.2])
+    est, se_plain, se_corr, pe_corr, est_p = [], [], [], [], []
+    for _ in range(200):
+        fit = fit_harmonics(t, clean + ar1_noise(rng, t.size, rho, sigma), OMEGA, n_harmonics=2)
+        est.append(fit.amplitude[0])
+        est_p.append(fit.phase[0])
+        se_plain.append(fit.amplitude_stderr[0])
+        se_corr.append(fit.amplitude_stderr_correlated[0])
+        pe_corr.append(fit.phase_stderr_correlated[0])
+    scatter, scatter_p = np.std(est, ddof=1), np.std(est_p, ddof=1)
+    assert math.sqrt(np.mean(np.square(se_corr))) == pytest.approx(scatter, rel=0.2)
+    assert math.sqrt(np.mean(np.square(pe_corr))) == pytest.approx(scatter_p, rel=0.2)
+    assert np.mean(se_plain) < 0.5 * scatter
+
+
+def test_correlated_standard_errors_agree_with_the_plain_ones_for_independent_noise():
+    """Independent residuals: both estimates are of the same scatter. Measured: the correlated one
+    is 0.95 of the plain one on average over 100 draws (Bartlett weights bias it low by the
+    products they down-weight), spread 0.13 between draws (0.013 on the mean), so the
+    bound at 0.85 lies 7 of those below the measured mean."""
+    rng = np.random.default_rng(8)
+    t = np.sort(rng.uniform(0.0, 26.0, 520))  # non-uniform, 20 periods
+    clean = synth(t, 0.0, [0.05], [1.0])
+    ratios = []
+    for _ in range(100):
+        fit = fit_harmonics(t, clean + rng.normal(0.0, 0.004, t.size), OMEGA, n_harmonics=1)
+        ratios.append(fit.amplitude_stderr_correlated[0] / fit.amplitude_stderr[0])
+    assert np.mean(ratios) == pytest.approx(1.0, abs=0.15)
+    noiseless = fit_harmonics(t, clean, OMEGA, n_harmonics=1)
+    assert noiseless.amplitude_stderr_correlated[0] < 1e-12
+
+
 def test_fit_input_errors():
     t = np.linspace(0.0, 10.0, 200)
     y = np.cos(OMEGA * t)
