@@ -17,6 +17,10 @@ Input: the CSV of ``python -m analysis.wave_tank`` over all runs of the grid. Ou
   the one the target is checked on: the pointwise error divides by the amplitude itself, which
   goes to zero for w at the bottom (2.5% of the column's largest at the probe one spacing above
   the bottom at kd = 1, d/dx = 40), where it measures the probe's position more than the flow;
+  Each worst height error carries its gauge's standard error (``worst_height_error_stderr_1to2L``,
+  the fit's error allowing for a correlated residual, relative to theory) and the decay its own
+  (``height_decay_stderr_per_wavelength``): a miss smaller than about two of them is not resolved
+  by the run's windows;
 * ``figure``: three panels: height error at one wavelength against kd for each method (solver and
   discretisation) and resolution; the u, w and dynamic-pressure amplitude profiles against linear theory for the run
   named by ``--profile-kd`` at the finest resolution; error against loop wall time (kd fixed,
@@ -81,6 +85,14 @@ def summary(table: pd.DataFrame) -> pd.DataFrame:
         def worst(q):
             return worst_of(t[t.quantity == q].amplitude_error)
 
+        def stderr_at_worst(rows):
+            """The relative standard error (correlated residual) of the gauge whose height is worst."""
+            v = rows.dropna(subset=["amplitude_error"])
+            if not len(v) or "amplitude_stderr_correlated" not in v:
+                return np.nan
+            r = v.iloc[np.argmax(np.abs(v.amplitude_error.values))]
+            return float(r.amplitude_stderr_correlated / r.amplitude_theory) if r.amplitude_theory > 0 else np.nan
+
         first_harmonic = t[(t.quantity == "elevation") & (t.harmonic == 1)]
         lo, hi = TARGETS["gauges_wavelengths"]
         far = first_harmonic[first_harmonic.probe.map(gauge_wavelengths).between(lo - 1e-9, hi + 1e-9)]
@@ -89,10 +101,12 @@ def summary(table: pd.DataFrame) -> pd.DataFrame:
             height_error_1L=float(gauge.amplitude_error.iloc[0]) if len(gauge) else np.nan,
             phase_error_deg_1L=float(gauge.phase_error_deg.iloc[0]) if len(gauge) else np.nan,
             worst_height_error_1to2L=worst_of(far.amplitude_error), worst_phase_error_deg_1to2L=worst_of(far.phase_error_deg),
+            worst_height_error_stderr_1to2L=stderr_at_worst(far),
             worst_height_error_vs_transient_1to2L=worst_of(far.amplitude_error_vs_transient),
             worst_linear_window_bias_1to2L=worst_of(far.linear_window_bias),
             worst_u_error=worst("u"), worst_w_error=worst("w"), worst_dynamic_pressure_error=worst("dynamic_pressure"),
             height_decay_per_wavelength=float(decay.amplitude.iloc[0]) if len(decay) else np.nan,
+            height_decay_stderr_per_wavelength=float(decay.amplitude_stderr_correlated.iloc[0]) if len(decay) and "amplitude_stderr_correlated" in decay else np.nan,
             surface_row_model_height_error=surface_row_prediction(float(first.kd), float(first.d_over_dx)).height_error,
             wall_time_loop_s=first.wall_time_loop_s, n_particles=first.n_particles, status=first.status,
         )
@@ -119,7 +133,7 @@ def figure(table: pd.DataFrame, out: Path, profile_kd: float, convergence_kd: fl
     ax = axes[0]
     for (method, ddx), g in s.groupby(["method", "d_over_dx"]):
         g = g.sort_values("kd")
-        ax.plot(g.kd, 100 * g.worst_height_error_1to2L, **style[method], alpha=0.4 + 0.6 * (ddx / s.d_over_dx.max()), label=f"{method}, d/dx = {ddx:g}")
+        ax.errorbar(g.kd, 100 * g.worst_height_error_1to2L, yerr=100 * g.worst_height_error_stderr_1to2L, capsize=2, **style[method], alpha=0.4 + 0.6 * (ddx / s.d_over_dx.max()), label=f"{method}, d/dx = {ddx:g}")
     for ddx in sorted(s.d_over_dx.unique()):
         kd = np.linspace(s.kd.min(), s.kd.max(), 50)
         ax.plot(kd, [100 * surface_row_prediction(k, ddx).height_error for k in kd], ":", color="0.4", lw=1)
@@ -128,7 +142,7 @@ def figure(table: pd.DataFrame, out: Path, profile_kd: float, convergence_kd: fl
     ax.axhspan(-band, band, color="0.9", zorder=0, label=f"issue #4 target ({band:g}%)")
     ax.axhline(0.0, color="k", lw=0.8)
     lo, hi = TARGETS["gauges_wavelengths"]
-    ax.set(xlabel="kd", ylabel=f"worst first-harmonic height error, x = {lo:g} to {hi:g} L (%)", title="Wave height where issue #4 judges it")
+    ax.set(xlabel="kd", ylabel=f"worst first-harmonic height error, x = {lo:g} to {hi:g} L (%)", title="Wave height where issue #4 judges it (bars: one standard error)")
     ax.legend(fontsize=8)
 
     ax = axes[1]

@@ -10,7 +10,15 @@ Reads one solver output file (netCDF) and returns a table with one row per compa
 * ``u``, ``w`` and ``dynamic_pressure`` harmonic 1 at each velocity/pressure probe (the profile
   under a gauge). The dynamic pressure is p + rho g z at the probe's fixed position;
 * ``height_decay_per_wavelength``: 1 - H(x + L)/H(x) from a least-squares fit of ln H against x
-  over the gauges at x >= L/2 (theory: 0, linear theory has no dissipation).
+  over the gauges at x >= L/2 (theory: 0, linear theory has no dissipation); its
+  ``amplitude_stderr_correlated`` is the error the gauges' own errors give it.
+
+Every fitted row has two standard errors (``analysis.harmonics``): ``amplitude_stderr`` assumes
+independent residuals; ``amplitude_stderr_correlated`` and ``phase_stderr_correlated_deg`` allow
+for a residual correlated over up to a period, which a particle gauge's is. The latter are the
+ones to read a target miss against: at d/dx = 40 the far gauges' windows hold two or three
+periods, and WCSPH's surface jitters, so a height is known there to about 1-2% (one standard
+error), ISPH's to about 0.5%.
 
 First-harmonic elevation rows also carry linear theory's own error over the fit's window
 (``analysis.paddle_transient``: the run's ramped paddle motion carried to the gauge by linear
@@ -61,7 +69,8 @@ N_HARMONICS = 3  # fitted, so that the third harmonic does not leak into the fir
 
 COLUMNS = [
     "quantity", "probe", "x", "z", "harmonic", "amplitude", "amplitude_theory", "amplitude_error",
-    "phase_deg", "phase_theory_deg", "phase_error_deg", "amplitude_stderr", "window_start", "window_end",
+    "phase_deg", "phase_theory_deg", "phase_error_deg", "amplitude_stderr", "amplitude_stderr_correlated",
+    "phase_stderr_correlated_deg", "window_start", "window_end",
     "residual_rms", "linear_window_bias", "amplitude_error_vs_transient", "phase_error_vs_transient_deg", "note",
 ]
 
@@ -123,7 +132,8 @@ def _row(quantity, probe, x, z, harmonic, fit, theory: complex, note="", transie
         return dict(quantity=quantity, probe=probe, x=x, z=z, harmonic=harmonic, amplitude=np.nan,
                     amplitude_theory=abs(theory), amplitude_error=np.nan, phase_deg=np.nan,
                     phase_theory_deg=math.degrees(np.angle(theory)), phase_error_deg=np.nan,
-                    amplitude_stderr=np.nan, window_start=np.nan, window_end=np.nan, residual_rms=np.nan, note=note, **empty)
+                    amplitude_stderr=np.nan, amplitude_stderr_correlated=np.nan, phase_stderr_correlated_deg=np.nan,
+                    window_start=np.nan, window_end=np.nan, residual_rms=np.nan, note=note, **empty)
     n = harmonic - 1
     amp, phase = float(fit.amplitude[n]), float(fit.phase[n])
     th_amp, th_phase = abs(theory), float(np.angle(theory))
@@ -132,7 +142,8 @@ def _row(quantity, probe, x, z, harmonic, fit, theory: complex, note="", transie
         amplitude_error=amp / th_amp - 1.0 if th_amp > 0 else np.nan,
         phase_deg=math.degrees(phase), phase_theory_deg=math.degrees(th_phase),
         phase_error_deg=_wrap_deg(math.degrees(phase - th_phase)),
-        amplitude_stderr=float(fit.amplitude_stderr[n]), window_start=fit.window[0], window_end=fit.window[1],
+        amplitude_stderr=float(fit.amplitude_stderr[n]), amplitude_stderr_correlated=float(fit.amplitude_stderr_correlated[n]),
+        phase_stderr_correlated_deg=math.degrees(float(fit.phase_stderr_correlated[n])), window_start=fit.window[0], window_end=fit.window[1],
         residual_rms=fit.residual_rms, note=note, **empty,
     )
     if transient is not None:
@@ -190,18 +201,26 @@ def decay_rows(run: WaveRun, elevation: list[dict]) -> list[dict]:
     """Height decay per wavelength from the first-harmonic gauge amplitudes at x >= L/2 (beyond
     the evanescent near field, which has decayed by exp(-k1 L/2) < 1e-3 there)."""
     wavelength = 2.0 * math.pi / run.k
-    pts = [(r["x"], r["amplitude"]) for r in elevation if r["harmonic"] == 1 and r["x"] >= 0.5 * wavelength - 1e-9 and np.isfinite(r["amplitude"]) and r["amplitude"] > 0]
+    pts = [(r["x"], r["amplitude"], r["amplitude_stderr_correlated"]) for r in elevation
+           if r["harmonic"] == 1 and r["x"] >= 0.5 * wavelength - 1e-9 and np.isfinite(r["amplitude"]) and r["amplitude"] > 0]
+    decay_stderr = np.nan
     if len(pts) < 2:
         note = f"needs first-harmonic amplitudes at >= 2 gauges beyond L/2, has {len(pts)}"
         decay, span = np.nan, (np.nan, np.nan)
     else:
-        xs, amps = np.array(pts).T
+        xs, amps, errors = np.array(pts).T
         slope = np.polyfit(xs, np.log(amps), 1)[0]
         decay = 1.0 - math.exp(slope * wavelength)
+        # the slope's error from the gauges' own (independent windows, independent errors):
+        # var = sum(w_i^2 var(ln H_i)) for the unweighted slope's weights w_i
+        weights = (xs - xs.mean()) / np.sum((xs - xs.mean()) ** 2)
+        slope_stderr = math.sqrt(float(np.sum(weights**2 * (errors / amps) ** 2)))
+        decay_stderr = math.exp(slope * wavelength) * wavelength * slope_stderr
         span, note = (float(xs.min()), float(xs.max())), f"fit of ln H over {len(pts)} gauges, x = {xs.min():.3g} to {xs.max():.3g} m"
     return [dict(quantity="height_decay_per_wavelength", probe="gauges", x=span[0], z=0.0, harmonic=1, amplitude=decay,
                  amplitude_theory=0.0, amplitude_error=np.nan, phase_deg=np.nan, phase_theory_deg=np.nan, phase_error_deg=np.nan,
-                 amplitude_stderr=np.nan, window_start=np.nan, window_end=np.nan, residual_rms=np.nan, note=note)]
+                 amplitude_stderr=np.nan, amplitude_stderr_correlated=decay_stderr, phase_stderr_correlated_deg=np.nan,
+                 window_start=np.nan, window_end=np.nan, residual_rms=np.nan, note=note)]
 
 
 _SCHEMA = common_schema("wave_tank")  # the scene defaults, which a label leaves out

@@ -111,6 +111,41 @@ def test_decay_per_wavelength_is_measured(tmp_path):
     assert h1.amplitude_error.iloc[0] == pytest.approx(math.exp(-0.05 * wavelength) - 1, abs=2e-4)
 
 
+def test_the_decays_standard_error_comes_from_the_gauges_own():
+    """Four gauges at 0.5 to 2 L, each height known to a relative standard error sigma: the
+    unweighted slope of ln H over x has variance sigma^2 / sum (x - mean x)^2 = sigma^2 / (1.25
+    L^2), so the decay per wavelength (no decay here) is known to sigma / sqrt(1.25)."""
+    from analysis.wave_tank import decay_rows
+
+    class Run:
+        k = 2.0
+
+    wavelength = math.pi
+    sigma = 0.012
+    elevation = [dict(quantity="elevation", harmonic=1, x=f * wavelength, amplitude=0.01, amplitude_stderr_correlated=sigma * 0.01) for f in (0.5, 1.0, 1.5, 2.0)]
+    (row,) = decay_rows(Run(), elevation)
+    assert row["amplitude"] == pytest.approx(0.0, abs=1e-12)
+    assert row["amplitude_stderr_correlated"] == pytest.approx(sigma / math.sqrt(1.25), rel=1e-12)
+
+
+def test_fitted_rows_carry_both_standard_errors(tmp_path):
+    """Exact sinusoids: both errors vanish (round-off). With noise correlated over a few samples
+    on the gauges, the correlated error is the larger (the same noise, more of its covariance)."""
+    synthetic_run(tmp_path / "exact.nc")
+    table = compare(tmp_path / "exact.nc")
+    fitted = table[np.isfinite(table.amplitude_error)]
+    assert fitted.amplitude_stderr_correlated.max() < 1e-12 and fitted.phase_stderr_correlated_deg.max() < 1e-9
+    ds = xr.open_dataset(tmp_path / "exact.nc").load()
+    rng = np.random.default_rng(3)
+    noise = rng.normal(0.0, 1e-4, ds.elevation.shape)
+    for i in range(1, noise.shape[0]):  # AR(1), rho = 0.9 over one sample
+        noise[i] = 0.9 * noise[i - 1] + math.sqrt(1 - 0.81) * noise[i]
+    ds["elevation"] = ds.elevation + noise
+    ds.to_netcdf(tmp_path / "noisy.nc")
+    gauges = compare(tmp_path / "noisy.nc").query("quantity == 'elevation' and harmonic == 1").dropna(subset=["amplitude"])
+    assert (gauges.amplitude_stderr_correlated > 1.5 * gauges.amplitude_stderr).all(), gauges[["amplitude_stderr", "amplitude_stderr_correlated"]]
+
+
 def test_probe_without_a_steady_window_is_reported_not_fitted(tmp_path):
     synthetic_run(tmp_path / "short.nc")
     ds = xr.load_dataset(tmp_path / "short.nc")

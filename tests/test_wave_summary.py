@@ -19,6 +19,7 @@ def run_table(run="r", status="ok", heights=None, phases=None, w_bottom_error=0.
     base = dict(run=run, solver="isph", method="isph", kd=1.0, steepness=0.02, d_over_dx=40, wall_time_loop_s=10.0, n_particles=100, status=status)
     for x, e in heights.items():
         rows.append(dict(base, quantity="elevation", probe=f"eta_{x:.2f}L", harmonic=1, z=0.0, amplitude=0.01 * (1 + e), amplitude_theory=0.01, amplitude_error=e, phase_error_deg=phases[x],
+                         amplitude_stderr_correlated=0.0001 * x,
                          linear_window_bias=window_biases[x], amplitude_error_vs_transient=(1 + e) / (1 + window_biases[x]) - 1))
         rows.append(dict(base, quantity="elevation", probe=f"eta_{x:.2f}L", harmonic=2, z=0.0, amplitude=0.001, amplitude_theory=0.0005, amplitude_error=1.0, phase_error_deg=90.0))
     k, d = 1.0 / 0.5, 0.5
@@ -31,7 +32,8 @@ def run_table(run="r", status="ok", heights=None, phases=None, w_bottom_error=0.
             err[:] = u_error
         for zz, th, e in zip(Z, theory, err):
             rows.append(dict(base, quantity=q, probe=f"{q}_{zz:.3f}", harmonic=1, z=zz, amplitude=th * (1 + e), amplitude_theory=th, amplitude_error=e, phase_error_deg=0.0))
-    rows.append(dict(base, quantity="height_decay_per_wavelength", probe="", harmonic=1, z=np.nan, amplitude=0.01, amplitude_theory=0.0, amplitude_error=np.nan, phase_error_deg=np.nan))
+    rows.append(dict(base, quantity="height_decay_per_wavelength", probe="", harmonic=1, z=np.nan, amplitude=0.01, amplitude_theory=0.0, amplitude_error=np.nan, phase_error_deg=np.nan,
+                     amplitude_stderr_correlated=0.004))
     return pd.DataFrame(rows)
 
 
@@ -93,3 +95,12 @@ def test_summary_carries_the_surface_row_models_height_error():
 
     row, _ = verdict(run_table())
     assert row.surface_row_model_height_error == surface_row_prediction(1.0, 40).height_error
+
+
+def test_the_worst_height_carries_its_own_gauges_standard_error():
+    """The standard error reported with the worst height is that gauge's (here 1% of theory per
+    wavelength of distance, so the 1.5 L gauge's is 1.5%), and the decay carries its own."""
+    row, _ = verdict(run_table(heights={0.5: 0.09, 1.0: 0.01, 1.5: -0.04, 2.0: 0.02}))
+    assert row.worst_height_error_1to2L == pytest.approx(-0.04)
+    assert row.worst_height_error_stderr_1to2L == pytest.approx(0.015)
+    assert row.height_decay_stderr_per_wavelength == pytest.approx(0.004)
