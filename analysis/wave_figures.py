@@ -18,9 +18,10 @@ Input: the CSV of ``python -m analysis.wave_tank`` over all runs of the grid. Ou
   goes to zero for w at the bottom (2.5% of the column's largest at the probe one spacing above
   the bottom at kd = 1, d/dx = 40), where it measures the probe's position more than the flow;
   Each worst height error carries its gauge's standard error (``worst_height_error_stderr_1to2L``,
-  the fit's error allowing for a correlated residual, relative to theory) and the decay its own
-  (``height_decay_stderr_per_wavelength``): a miss smaller than about two of them is not resolved
-  by the run's windows;
+  the fit's error allowing for a correlated residual, relative to theory), each profile error that
+  of the point that sets it (``*_profile_error_stderr``, on the column's scale) and the decay its
+  own (``height_decay_stderr_per_wavelength``): a miss smaller than about two of them is not
+  resolved by the run's windows;
 * ``figure``: three panels: height error at one wavelength against kd for each method (solver and
   discretisation) and resolution; the u, w and dynamic-pressure amplitude profiles against linear theory for the run
   named by ``--profile-kd`` at the finest resolution; error against loop wall time (kd fixed,
@@ -114,6 +115,10 @@ def summary(table: pd.DataFrame) -> pd.DataFrame:
             r = t[t.quantity == q].dropna(subset=["amplitude", "amplitude_theory"])
             scale = r.amplitude_theory.abs().max() if len(r) else np.nan
             row[f"{q}_profile_error"] = float(np.max(np.abs(r.amplitude - r.amplitude_theory)) / scale) if len(r) and scale > 0 else np.nan
+            # the standard error of the point that sets it, on the same scale
+            worst_point = r.iloc[int(np.argmax(np.abs(r.amplitude - r.amplitude_theory).values))] if len(r) else None
+            stderr = worst_point.get("amplitude_stderr_correlated", np.nan) if worst_point is not None else np.nan
+            row[f"{q}_profile_error_stderr"] = float(stderr / scale) if len(r) and scale > 0 else np.nan
         profiles = [row[f"{q}_profile_error"] for q in ("u", "w", "dynamic_pressure")]
         checks = dict(
             meets_height_target=abs(row["worst_height_error_1to2L"]) <= TARGETS["height"],

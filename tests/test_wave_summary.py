@@ -31,7 +31,8 @@ def run_table(run="r", status="ok", heights=None, phases=None, w_bottom_error=0.
         if q == "u":
             err[:] = u_error
         for zz, th, e in zip(Z, theory, err):
-            rows.append(dict(base, quantity=q, probe=f"{q}_{zz:.3f}", harmonic=1, z=zz, amplitude=th * (1 + e), amplitude_theory=th, amplitude_error=e, phase_error_deg=0.0))
+            rows.append(dict(base, quantity=q, probe=f"{q}_{zz:.3f}", harmonic=1, z=zz, amplitude=th * (1 + e), amplitude_theory=th, amplitude_error=e, phase_error_deg=0.0,
+                             amplitude_stderr_correlated=0.001 * (1 + zz)))
     rows.append(dict(base, quantity="height_decay_per_wavelength", probe="", harmonic=1, z=np.nan, amplitude=0.01, amplitude_theory=0.0, amplitude_error=np.nan, phase_error_deg=np.nan,
                      amplitude_stderr_correlated=0.004))
     return pd.DataFrame(rows)
@@ -104,3 +105,11 @@ def test_the_worst_height_carries_its_own_gauges_standard_error():
     assert row.worst_height_error_1to2L == pytest.approx(-0.04)
     assert row.worst_height_error_stderr_1to2L == pytest.approx(0.015)
     assert row.height_decay_stderr_per_wavelength == pytest.approx(0.004)
+
+
+def test_a_profile_error_carries_the_standard_error_of_the_point_that_sets_it():
+    """u 4% off everywhere: the largest deviation is at the top point (z = -0.05), whose standard
+    error is 0.001 (1 + z) = 0.00095 against a column scale of 0.1."""
+    row, _ = verdict(run_table(u_error=0.04))
+    assert row.u_profile_error == pytest.approx(0.04)
+    assert row.u_profile_error_stderr == pytest.approx(0.0095)
