@@ -86,6 +86,7 @@ class WcsphIntegrator:
         self.x_n, self.z_n, self.u_n, self.w_n, self.rho_n = (np.zeros(n) for _ in range(5))
         self.gradient_correction = cfg.wcsph.gradient_correction
         self.correction_min_determinant = cfg.wcsph.correction_min_determinant
+        self.correction_blend_width = cfg.wcsph.correction_blend_width
         # length-1 placeholders when off: the kernel reads them only with gradient correction on
         self.lxx, self.lxz, self.lzz = (np.full(n if self.gradient_correction else 1, v) for v in (1.0, 0.0, 1.0))
         self.volume = np.zeros(n if self.gradient_correction else 1)  # m / rho, refilled per evaluation without allocating
@@ -109,7 +110,7 @@ class WcsphIntegrator:
             wcsph.subtract_reference_pressure(p.z, p.p, self.rho0, self.g, self.split_clearance, self.split_depth, pair_pressure)
         if self.gradient_correction:
             np.divide(p.mass, p.rho, out=self.volume)
-            renormalisation_matrices(p.x, p.z, self.volume, p.kind, nl.start, nl.index, self.kernel, self.h, self.lxx, self.lxz, self.lzz, self.correction_min_determinant)
+            renormalisation_matrices(p.x, p.z, self.volume, p.kind, nl.start, nl.index, self.kernel, self.h, self.lxx, self.lxz, self.lzz, self.correction_min_determinant, self.correction_blend_width)
         wcsph.rates(
             p.x, p.z, p.u, p.w, p.rho, pair_pressure, p.mass, p.kind, nl.start, nl.index,
             self.kernel, self.h, self.c0, self.rho0, self.g,

@@ -6,7 +6,10 @@ enough support. With grad_i W_ij = F r_ij, the matrix is M_i = -sum_j V_j F r_ij
 (symmetric, positive definite in the bulk). Where the support is badly truncated (an isolated
 or splash particle) M_i is near singular; there the correction is skipped (L = I) rather than
 amplifying noise: the threshold is det M_i < ``min_determinant`` (det M = 1 in a full support;
-ISPH uses ``MIN_DETERMINANT``).
+ISPH uses ``MIN_DETERMINANT``). With ``blend_width`` > 0 the correction fades in instead of
+switching on: L = w L + (1 - w) I with w rising linearly from 0 at ``min_determinant`` to 1 at
+``min_determinant + blend_width``, so that a particle whose det M wanders across the threshold
+(as the support near a moving free surface changes) does not see its force jump.
 """
 
 import math
@@ -19,7 +22,7 @@ MIN_DETERMINANT = 0.1
 
 
 @numba.njit(cache=True, parallel=True, fastmath={"reassoc", "contract"})
-def renormalisation_matrices(x, z, volume, kind, start, index, kernel, h, lxx, lxz, lzz, min_determinant=MIN_DETERMINANT):
+def renormalisation_matrices(x, z, volume, kind, start, index, kernel, h, lxx, lxz, lzz, min_determinant=MIN_DETERMINANT, blend_width=0.0):
     """Symmetric 2x2 L_i of fluid particles (identity for boundary particles)."""
     support2 = 4.0 * h * h
     for i in numba.prange(x.shape[0]):
@@ -48,7 +51,10 @@ def renormalisation_matrices(x, z, volume, kind, start, index, kernel, h, lxx, l
             lxz[i] = 0.0
             lzz[i] = 1.0
         else:
-            lxx[i] = mzz / det
-            lxz[i] = -mxz / det
-            lzz[i] = mxx / det
+            weight = 1.0
+            if blend_width > 0.0:
+                weight = min(1.0, (det - min_determinant) / blend_width)
+            lxx[i] = weight * mzz / det + (1.0 - weight)
+            lxz[i] = -weight * mxz / det
+            lzz[i] = weight * mxx / det + (1.0 - weight)
 

@@ -55,3 +55,37 @@ def test_corrected_pressure_term_is_exact_for_hydrostatic_pressure(kernel):
     # measured 1e-13: round-off of sums of O(1e4 Pa) terms
     assert error_z < 1e-10
     assert error_x < 1e-10
+
+
+def test_the_correction_fades_in_over_its_blend_width():
+    """With correction_blend_width w > 0, L_i = a M_i^-1 + (1 - a) I, a = (det M_i - d0) / w
+    clipped to [0, 1]: the identity below the threshold d0 (the top rows of the still lattice),
+    the full inverse from d0 + w on (the bulk), the blend between; with w = 0 the step."""
+    from solver.renormalisation import renormalisation_matrices
+
+    scene = build_scene(load_config("still_water", ["resolution.dx=0.02", *KERNELS["wendland_c2"]]))
+    integrator = make_integrator(scene)
+    p = scene.particles
+    integrator.neighbours.build(p)
+    nl = integrator.neighbours
+    volume = p.mass / p.rho
+    n = p.x.size
+
+    def matrices(min_determinant, blend_width):
+        out = [np.zeros(n) for _ in range(3)]
+        renormalisation_matrices(p.x, p.z, volume, p.kind, nl.start, nl.index, integrator.kernel, scene.h, *out, min_determinant, blend_width)
+        return out
+
+    full = matrices(1e-6, 0.0)  # every fluid row corrected: M^-1 itself
+    det_m = 1.0 / (full[0] * full[2] - full[1] ** 2)  # det L = 1 / det M
+    fluid = p.kind == FLUID
+    d0, width = 0.5, 0.3
+    weight = np.clip((det_m - d0) / width, 0.0, 1.0)
+    blended = matrices(d0, width)
+    for got, inverse, identity in zip(blended, full, (1.0, 0.0, 1.0)):
+        np.testing.assert_allclose(got[fluid], (weight * inverse + (1.0 - weight) * identity)[fluid], rtol=0, atol=1e-12)
+    # the still lattice has rows below, inside and above the blend: the test covers all three
+    assert (weight[fluid] == 0.0).any() and ((weight[fluid] > 0.0) & (weight[fluid] < 1.0)).any() and (weight[fluid] == 1.0).any()
+    step = matrices(d0, 0.0)
+    for got, inverse, identity in zip(step, full, (1.0, 0.0, 1.0)):
+        np.testing.assert_allclose(got[fluid], np.where(det_m >= d0, inverse, identity)[fluid], rtol=0, atol=1e-12)
