@@ -231,6 +231,8 @@ DEFAULT_VISCOSITY = _SCHEMA["fluid"]["viscosity"].default
 DEFAULT_CONSISTENT_OPERATORS = _SCHEMA["isph"]["consistent_operators"].default
 DEFAULT_WALLS = _SCHEMA["wcsph"]["boundary"].default
 DEFAULT_GRADIENT_CORRECTION = _SCHEMA["wcsph"]["gradient_correction"].default
+DEFAULT_CORRECTION_MIN_DETERMINANT = _SCHEMA["wcsph"]["correction_min_determinant"].default
+DEFAULT_CORRECTION_BLEND_WIDTH = _SCHEMA["wcsph"]["correction_blend_width"].default
 
 
 def method_label(solver: str, config: dict) -> str:
@@ -251,9 +253,15 @@ def method_label(solver: str, config: dict) -> str:
     walls = config.get("wcsph", {}).get("boundary", DEFAULT_WALLS)
     if solver == "wcsph" and walls != DEFAULT_WALLS:
         label += f" {walls} walls"
-    corrected = bool(config.get("wcsph", {}).get("gradient_correction", DEFAULT_GRADIENT_CORRECTION))
+    wcsph_options = config.get("wcsph", {})
+    corrected = bool(wcsph_options.get("gradient_correction", DEFAULT_GRADIENT_CORRECTION))
     if solver == "wcsph" and corrected != DEFAULT_GRADIENT_CORRECTION:
         label += " gradient correction" if corrected else " plain gradient"
+    if solver == "wcsph" and corrected:  # where it acts: from det M = d0, fading in up to d0 + width
+        d0 = float(wcsph_options.get("correction_min_determinant", DEFAULT_CORRECTION_MIN_DETERMINANT))
+        width = float(wcsph_options.get("correction_blend_width", DEFAULT_CORRECTION_BLEND_WIDTH))
+        if not (math.isclose(d0, DEFAULT_CORRECTION_MIN_DETERMINANT) and math.isclose(width, DEFAULT_CORRECTION_BLEND_WIDTH)):
+            label += f" det M {d0:g}" + (f"-{d0 + width:g}" if width > 0 else "")
     consistent = config.get("isph", {}).get("consistent_operators", DEFAULT_CONSISTENT_OPERATORS)
     if solver == "isph" and consistent != DEFAULT_CONSISTENT_OPERATORS:
         label += " consistent operators" if consistent else " plain operators"

@@ -198,6 +198,10 @@ def test_method_label_names_every_setting_that_differs_from_the_defaults():
     assert method_label("isph", {"isph": {"consistent_operators": True}}) == "isph"
     assert method_label("wcsph", {"wcsph": {"gradient_correction": True}}) == "wcsph gradient correction"
     assert method_label("isph", {"wcsph": {"gradient_correction": True}}) == "isph"  # ISPH always renormalises
+    blended = {"wcsph": {"gradient_correction": True, "correction_min_determinant": 0.5, "correction_blend_width": 0.3}}
+    assert method_label("wcsph", blended) == "wcsph gradient correction det M 0.5-0.8"
+    assert method_label("wcsph", {"wcsph": {"gradient_correction": True, "correction_min_determinant": 0.4}}) == "wcsph gradient correction det M 0.4"
+    assert method_label("wcsph", {"wcsph": {"correction_blend_width": 0.3}}) == "wcsph"  # no correction, nothing to blend
 
 
 def test_every_option_a_study_method_can_set_changes_its_label():
@@ -216,11 +220,20 @@ def test_every_option_a_study_method_can_set_changes_its_label():
     wave_scene = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(wave_scene)
     schema = common_schema("wave_tank")
+    # options that act only with another one on: the label is asked to change on top of that one
+    acts_with = {"correction_min_determinant": {"gradient_correction": True}, "correction_blend_width": {"gradient_correction": True}}
     assert wave_scene.METHOD_FIELDS
     for key, (group, field) in wave_scene.METHOD_FIELDS.items():
         spec_ = schema[group][field]
-        other = (not spec_.default) if spec_.type is bool else next(c for c in spec_.choices if c != spec_.default)
-        assert method_label("wcsph", {group: {field: other}}) != "wcsph", key
+        if spec_.type is bool:
+            other = not spec_.default
+        elif spec_.choices:
+            other = next(c for c in spec_.choices if c != spec_.default)
+        else:
+            other = 0.5 * spec_.default if spec_.default else 0.25
+        base = {group: dict(acts_with.get(key, {}))}
+        changed = {group: {**base[group], field: other}}
+        assert method_label("wcsph", changed) != method_label("wcsph", base), key
 
 
 def test_each_window_ends_before_a_reflection_from_the_damping_layer_can_return(tmp_path):

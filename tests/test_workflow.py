@@ -172,6 +172,30 @@ def test_wave_scene_method_sets_the_wcsph_gradient_correction(tmp_path):
     assert not (tmp_path / "x.yaml").exists()
 
 
+def test_wave_scene_method_sets_where_the_gradient_correction_acts(tmp_path):
+    """``correction_min_determinant`` and ``correction_blend_width`` become the scene's; a value
+    outside the schema's range is refused with the range, and neither key is taken on ISPH."""
+    import pytest
+    import yaml
+
+    from solver.scenes import load_config
+
+    module, settings = wave_scene_generator()
+    settings["methods"]["blend"] = {"solver": "wcsph", "gradient_correction": True, "correction_min_determinant": 0.5, "correction_blend_width": 0.3}
+    out = tmp_path / "scene.yaml"
+    args = ["--kd", "1.0", "--depth-over-dx", "10", "--settings"]
+    assert module.main(["--method", "blend", *args, yaml.safe_dump(settings), "-o", str(out)]) == 0
+    config = load_config(str(out))
+    assert (config.wcsph.correction_min_determinant, config.wcsph.correction_blend_width) == (0.5, 0.3)
+    settings["methods"]["wide"] = {"solver": "wcsph", "gradient_correction": True, "correction_blend_width": 2.0}
+    with pytest.raises(SystemExit, match=r"methods.wide.correction_blend_width is 2.0; use .*1"):
+        module.main(["--method", "wide", *args, yaml.safe_dump(settings), "-o", str(tmp_path / "x.yaml")])
+    settings["methods"]["isph_blend"] = {"solver": "isph", "correction_blend_width": 0.3}
+    with pytest.raises(SystemExit, match="methods.isph_blend.correction_blend_width is a WCSPH option"):
+        module.main(["--method", "isph_blend", *args, yaml.safe_dump(settings), "-o", str(tmp_path / "x.yaml")])
+    assert not (tmp_path / "x.yaml").exists()
+
+
 def test_sway_scene_of_the_grid_gives_the_force_its_steady_window(tmp_path):
     """The sway generator writes a valid sway_section scene whose simulated time and tank give
     the force fit the configured number of whole periods before a reflection could return."""

@@ -26,11 +26,22 @@ from solver.wave_theory import G, group_velocity
 
 
 #: the scene field (section, key) each model option of a method sets; checked against the scene schema
-METHOD_FIELDS = {"viscosity": ("fluid", "viscosity"), "boundary": ("wcsph", "boundary"), "gradient_correction": ("wcsph", "gradient_correction")}
+METHOD_FIELDS = {
+    "viscosity": ("fluid", "viscosity"),
+    "boundary": ("wcsph", "boundary"),
+    "gradient_correction": ("wcsph", "gradient_correction"),
+    "correction_min_determinant": ("wcsph", "correction_min_determinant"),
+    "correction_blend_width": ("wcsph", "correction_blend_width"),
+}
 METHOD_KEYS = {"solver", "kernel", "h_over_dx", "cfl", *METHOD_FIELDS}
 #: options an ISPH run would ignore: its dummies always take the extrapolated pressure, as rows of
 #: its PPE, and its gradients are always renormalised
-WCSPH_ONLY = {"boundary": "a WCSPH wall model", "gradient_correction": "a WCSPH option (ISPH always renormalises its gradients)"}
+WCSPH_ONLY = {
+    "boundary": "a WCSPH wall model",
+    "gradient_correction": "a WCSPH option (ISPH always renormalises its gradients)",
+    "correction_min_determinant": "a WCSPH option (ISPH always renormalises its gradients)",
+    "correction_blend_width": "a WCSPH option (ISPH always renormalises its gradients)",
+}
 SCENE_SCHEMA = common_schema("wave_tank")
 
 
