@@ -341,18 +341,23 @@ def test_wcsph_with_extrapolated_walls_meets_issue_4_at_the_first_gauge(wcsph_we
     assert (rows.phase_error_deg.abs() < 10.0).all(), rows.phase_error_deg.tolist()
 
 
+# the study's wcsph_corrected: the gradient correction faded in from det M = 0.5 to 0.8
+STUDY_CORRECTION = ["wcsph.gradient_correction=true", "wcsph.correction_min_determinant=0.5", "wcsph.correction_blend_width=0.3"]
+
+
 @pytest.fixture(scope="module")
 def wcsph_study_corrected_tank(tmp_path_factory):
-    return coarse_comparison(tmp_path_factory, "wcsph", WENDLAND + EXTRAPOLATED_WALLS + ["wcsph.gradient_correction=true"])
+    return coarse_comparison(tmp_path_factory, "wcsph", WENDLAND + EXTRAPOLATED_WALLS + STUDY_CORRECTION)
 
 
 def test_the_studys_corrected_wcsph_makes_the_linear_wave_at_the_first_gauge(wcsph_study_corrected_tank):
     """The study's wcsph_corrected method (Wendland C2 1.7 dx, laminar, extrapolated walls, the
-    pressure term's gradient correction), the only place where the three run together in the
-    tank. Measured: +2.58% at x = L/2, -0.5 degrees; u at three depths +3.7%, +2.4%, -4.7%, within
-    2.5 degrees. The bounds are 5% for the height (the wave is 1.3 dx high here: the extrapolated
-    plain run above is -0.12%, and what the correction buys, less decay, shows only farther down
-    the tank, README) and the velocity tests' 10% and 10 degrees."""
+    pressure term's gradient correction blended in over det M = 0.5 to 0.8), the only place where
+    these run together in the tank. Measured: -0.47% at x = L/2, +3.0 degrees; u at three depths
+    -0.2%, -2.1%, -5.4%, within 3.5 degrees (with the correction switched on at det M = 0.6
+    instead: +2.58%, -0.5 degrees, u within 4.7%). The bounds are 5% for the height (the wave is
+    1.3 dx high here; what the correction buys, less decay, shows only farther down the tank,
+    README) and the velocity tests' 10% and 10 degrees."""
     row = first_harmonic_elevation(wcsph_study_corrected_tank)
     assert abs(row.amplitude_error) < 0.05, row.amplitude_error
     assert abs(row.phase_error_deg) < 10.0, row.phase_error_deg
@@ -360,6 +365,19 @@ def test_the_studys_corrected_wcsph_makes_the_linear_wave_at_the_first_gauge(wcs
     assert len(rows) == 3
     assert (rows.amplitude_error.abs() < 0.10).all(), rows.amplitude_error.tolist()
     assert (rows.phase_error_deg.abs() < 10.0).all(), rows.phase_error_deg.tolist()
+
+
+def test_the_blended_correction_adds_no_surface_noise(wcsph_wendland_extrapolated_tank, wcsph_study_corrected_tank):
+    """The gauge's fit residual (mean and three harmonics removed), relative to the first harmonic:
+    measured 2.25% with the correction blended in over det M = 0.5 to 0.8 against 2.28% plain; the
+    correction switched on at det M = 0.6 instead left 17.8% (non-harmonic noise near 2.5 times the
+    wave frequency, README "Blending the correction in"). The bound, twice the plain run's, passes
+    the blend's run-to-run spread in the finer tanks (1-2 times plain) and fails the step."""
+    def noise(table):
+        row = first_harmonic_elevation(table)
+        return row.residual_rms / row.amplitude
+
+    assert noise(wcsph_study_corrected_tank) < 2.0 * noise(wcsph_wendland_extrapolated_tank), (noise(wcsph_study_corrected_tank), noise(wcsph_wendland_extrapolated_tank))
 
 
 def test_dbc_walls_cost_wave_height_and_lead_in_phase(wcsph_wendland_tank, wcsph_wendland_extrapolated_tank):

@@ -3,7 +3,7 @@
 solvers: [wcsph, isph]
 
 wave_tank:
-  methods:  # name (labels the run files) -> solver, and kernel, h/dx, cfl, viscosity and (WCSPH) boundary and gradient_correction where not the scene defaults
+  methods:  # name (labels the run files) -> solver, and kernel, h/dx, cfl, viscosity and (WCSPH) boundary, gradient_correction, correction_min_determinant and correction_blend_width where not the scene defaults
     isph: {solver: isph}
     wcsph: {solver: wcsph}
     # WCSPH at the support DualSPHysics uses (h = 1.2 sqrt(2) dx): its shear-elastic particle
@@ -13,11 +13,13 @@ wave_tank:
     # the fluid (Adami et al. 2012) instead of DBC's: up to kd = 1.6 DBC's paddle made 0.9-5.6
     # points less wave by L/2, and at every kd a 1.4-11.8 deg phase lead at L (README, "WCSPH's wall model")
     wcsph_wendland: {solver: wcsph, kernel: wendland_c2, h_over_dx: 1.7, viscosity: laminar, boundary: extrapolated}
-    # the same with the kernel gradient correction of the pressure term (the bulk's, det M >= 0.6):
-    # the plain pressure gradient of the lattice is short by 1 - M (0.6% for Wendland); corrected, the
-    # height decay per wavelength fell from 4.02 to 0.74% (d/dx = 20, kd = 1.3) and from 2.61 to 1.45%
-    # (d/dx = 40, kd = 1.6) (README, "WCSPH's kernel gradient correction")
-    wcsph_corrected: {solver: wcsph, kernel: wendland_c2, h_over_dx: 1.7, viscosity: laminar, boundary: extrapolated, gradient_correction: true}
+    # the same with the kernel gradient correction of the pressure term: the plain pressure gradient
+    # of the lattice is short by 1 - M (0.6% for Wendland), and its height decay per wavelength at
+    # d/dx = 20, kd = 1.3 was 4.02 +- 0.55%, corrected 2.49 +- 0.60%. The correction fades in from
+    # det M = 0.5 to 0.8, so the free-surface row keeps the plain gradient: switched on at det M =
+    # 0.6 instead, it left 5-16% of the wave amplitude as surface noise at the gauges, against 3-4%
+    # blended (README, "WCSPH's kernel gradient correction" and "Blending the correction in")
+    wcsph_corrected: {solver: wcsph, kernel: wendland_c2, h_over_dx: 1.7, viscosity: laminar, boundary: extrapolated, gradient_correction: true, correction_min_determinant: 0.5, correction_blend_width: 0.3}
   kd: [0.6, 0.8, 1.0, 1.3, 1.6, 2.0, 2.5]  # the frequency grid, as relative depth
   depth_over_dx: [40]  # resolutions of the grid
   convergence:  # extra runs at one kd for error against run time
