@@ -228,6 +228,18 @@ def first_harmonic_elevation(table):
     return row
 
 
+def assert_wave_at_the_first_gauge(table, *, height, phase_deg, u, u_phase_deg):
+    """First-harmonic height and phase at the coarse tank's gauge, and u at its three probe
+    depths, within the given relative and degree bounds."""
+    row = first_harmonic_elevation(table)
+    assert abs(row.amplitude_error) < height, row.amplitude_error
+    assert abs(row.phase_error_deg) < phase_deg, row.phase_error_deg
+    rows = table[table.quantity == "u"]
+    assert len(rows) == 3
+    assert (rows.amplitude_error.abs() < u).all(), rows.amplitude_error.tolist()
+    assert (rows.phase_error_deg.abs() < u_phase_deg).all(), rows.phase_error_deg.tolist()
+
+
 def test_isph_first_harmonic_height_within_10_percent(isph_tank):
     """Issue #4: first-harmonic height at the first gauge within 10% of linear theory on a coarse
     tank (d/dx = 10). Measured: +3.41% at x = L/2, phase -2.5 degrees (before the tank was
@@ -332,13 +344,7 @@ def test_wcsph_with_extrapolated_walls_meets_issue_4_at_the_first_gauge(wcsph_we
     degrees; u at three depths -2.5%, +1.7%, -3.9% (the 5% of the issue's profile target), within
     3.7 degrees. In the tank this test used before, whose damping layer began one wavelength past
     the gauge, the layer's reflection was inside the window: -2.09%, +3.0 degrees."""
-    row = first_harmonic_elevation(wcsph_wendland_extrapolated_tank)
-    assert abs(row.amplitude_error) < 0.03, row.amplitude_error
-    assert abs(row.phase_error_deg) < 10.0, row.phase_error_deg
-    rows = wcsph_wendland_extrapolated_tank[wcsph_wendland_extrapolated_tank.quantity == "u"]
-    assert len(rows) == 3
-    assert (rows.amplitude_error.abs() < 0.05).all(), rows.amplitude_error.tolist()
-    assert (rows.phase_error_deg.abs() < 10.0).all(), rows.phase_error_deg.tolist()
+    assert_wave_at_the_first_gauge(wcsph_wendland_extrapolated_tank, height=0.03, phase_deg=10.0, u=0.05, u_phase_deg=10.0)
 
 
 # the study's wcsph_corrected: the gradient correction faded in from det M = 0.5 to 0.8
@@ -358,13 +364,7 @@ def test_the_studys_corrected_wcsph_makes_the_linear_wave_at_the_first_gauge(wcs
     instead: +2.58%, -0.5 degrees, u within 4.7%). The bounds are 5% for the height (the wave is
     1.3 dx high here; what the correction buys, less decay, shows only farther down the tank,
     README) and the velocity tests' 10% and 10 degrees."""
-    row = first_harmonic_elevation(wcsph_study_corrected_tank)
-    assert abs(row.amplitude_error) < 0.05, row.amplitude_error
-    assert abs(row.phase_error_deg) < 10.0, row.phase_error_deg
-    rows = wcsph_study_corrected_tank[wcsph_study_corrected_tank.quantity == "u"]
-    assert len(rows) == 3
-    assert (rows.amplitude_error.abs() < 0.10).all(), rows.amplitude_error.tolist()
-    assert (rows.phase_error_deg.abs() < 10.0).all(), rows.phase_error_deg.tolist()
+    assert_wave_at_the_first_gauge(wcsph_study_corrected_tank, height=0.05, phase_deg=10.0, u=0.10, u_phase_deg=10.0)
 
 
 def test_the_blended_correction_adds_no_surface_noise(wcsph_wendland_extrapolated_tank, wcsph_study_corrected_tank):
