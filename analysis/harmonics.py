@@ -165,13 +165,14 @@ def fit_harmonics(
     ssr = float(resid @ resid)
     dof = ts.size - n_par
     r_inv = np.linalg.solve(r, np.eye(n_par))
-    cov = (ssr / dof) * (r_inv @ r_inv.T)
+    xtx_inv = r_inv @ r_inv.T
+    cov = (ssr / dof) * xtx_inv
 
     c, s = coef[1 : n_harmonics + 1], coef[n_harmonics + 1 :]
     amplitude = np.hypot(c, s)
     phase = _wrap(np.arctan2(-s, c))
     var_a, var_p = _amplitude_phase_variance(cov, c, s, amplitude, n_harmonics)
-    cov_correlated = (ts.size / dof) * (r_inv @ r_inv.T) @ _correlated_meat(ts, basis, resid, 2.0 * math.pi / omega) @ (r_inv @ r_inv.T)
+    cov_correlated = (ts.size / dof) * xtx_inv @ _correlated_meat(ts, basis, resid, 2.0 * math.pi / omega) @ xtx_inv
     var_a_corr, var_p_corr = _amplitude_phase_variance(cov_correlated, c, s, amplitude, n_harmonics)
     return HarmonicFit(
         omega=float(omega),

@@ -83,16 +83,16 @@ def summary(table: pd.DataFrame) -> pd.DataFrame:
             v = values.dropna()
             return float(v.iloc[np.argmax(np.abs(v.values))]) if len(v) else np.nan
 
-        def worst(q):
-            return worst_of(t[t.quantity == q].amplitude_error)
-
         def stderr_at_worst(rows):
             """The relative standard error (correlated residual) of the gauge whose height is worst."""
             v = rows.dropna(subset=["amplitude_error"])
-            if not len(v) or "amplitude_stderr_correlated" not in v:
+            if not len(v):
                 return np.nan
             r = v.iloc[np.argmax(np.abs(v.amplitude_error.values))]
             return float(r.amplitude_stderr_correlated / r.amplitude_theory) if r.amplitude_theory > 0 else np.nan
+
+        def worst(q):
+            return worst_of(t[t.quantity == q].amplitude_error)
 
         first_harmonic = t[(t.quantity == "elevation") & (t.harmonic == 1)]
         lo, hi = TARGETS["gauges_wavelengths"]
@@ -107,18 +107,19 @@ def summary(table: pd.DataFrame) -> pd.DataFrame:
             worst_linear_window_bias_1to2L=worst_of(far.linear_window_bias),
             worst_u_error=worst("u"), worst_w_error=worst("w"), worst_dynamic_pressure_error=worst("dynamic_pressure"),
             height_decay_per_wavelength=float(decay.amplitude.iloc[0]) if len(decay) else np.nan,
-            height_decay_stderr_per_wavelength=float(decay.amplitude_stderr_correlated.iloc[0]) if len(decay) and "amplitude_stderr_correlated" in decay else np.nan,
+            height_decay_stderr_per_wavelength=float(decay.amplitude_stderr_correlated.iloc[0]) if len(decay) else np.nan,
             surface_row_model_height_error=surface_row_prediction(float(first.kd), float(first.d_over_dx)).height_error,
             wall_time_loop_s=first.wall_time_loop_s, n_particles=first.n_particles, status=first.status,
         )
         for q in ("u", "w", "dynamic_pressure"):
             r = t[t.quantity == q].dropna(subset=["amplitude", "amplitude_theory"])
             scale = r.amplitude_theory.abs().max() if len(r) else np.nan
-            row[f"{q}_profile_error"] = float(np.max(np.abs(r.amplitude - r.amplitude_theory)) / scale) if len(r) and scale > 0 else np.nan
-            # the standard error of the point that sets it, on the same scale
-            worst_point = r.iloc[int(np.argmax(np.abs(r.amplitude - r.amplitude_theory).values))] if len(r) else None
-            stderr = worst_point.get("amplitude_stderr_correlated", np.nan) if worst_point is not None else np.nan
-            row[f"{q}_profile_error_stderr"] = float(stderr / scale) if len(r) and scale > 0 else np.nan
+            row[f"{q}_profile_error"] = row[f"{q}_profile_error_stderr"] = np.nan
+            if len(r) and scale > 0:
+                deviation = np.abs(r.amplitude - r.amplitude_theory).values
+                worst_point = r.iloc[int(np.argmax(deviation))]  # its standard error, on the same scale
+                row[f"{q}_profile_error"] = float(deviation.max() / scale)
+                row[f"{q}_profile_error_stderr"] = float(worst_point.amplitude_stderr_correlated / scale)
         profiles = [row[f"{q}_profile_error"] for q in ("u", "w", "dynamic_pressure")]
         checks = dict(
             meets_height_target=abs(row["worst_height_error_1to2L"]) <= TARGETS["height"],
@@ -131,10 +132,15 @@ def summary(table: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def below(ax) -> None:
+    """The legend under its panel: the method labels are too long to sit inside one."""
+    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=1, frameon=False)
+
+
 def figure(table: pd.DataFrame, out: Path, profile_kd: float, convergence_kd: float) -> None:
     s = summary(table)
     style = styles(s.method.unique())
-    fig, axes = plt.subplots(1, 3, figsize=(15, 4.5))
+    fig, axes = plt.subplots(1, 3, figsize=(18, 8))
     ax = axes[0]
     for (method, ddx), g in s.groupby(["method", "d_over_dx"]):
         g = g.sort_values("kd")
@@ -148,7 +154,7 @@ def figure(table: pd.DataFrame, out: Path, profile_kd: float, convergence_kd: fl
     ax.axhline(0.0, color="k", lw=0.8)
     lo, hi = TARGETS["gauges_wavelengths"]
     ax.set(xlabel="kd", ylabel=f"worst first-harmonic height error, x = {lo:g} to {hi:g} L (%)", title="Wave height where issue #4 judges it (bars: one standard error)")
-    ax.legend(fontsize=8)
+    below(ax)
 
     ax = axes[1]
     finest = s[np.isclose(s.kd, profile_kd)].groupby("method").d_over_dx.max()
@@ -162,7 +168,7 @@ def figure(table: pd.DataFrame, out: Path, profile_kd: float, convergence_kd: fl
             if method == finest.index[0]:
                 ax.plot(r.amplitude_theory / scale, r.z, ls=ls, color="k", lw=1.2, label=f"linear theory {q}")
     ax.set(xlabel="amplitude / largest theoretical amplitude in the column", ylabel="z (m)", title=f"Profiles one wavelength out, kd = {profile_kd:g}")
-    ax.legend(fontsize=7)
+    below(ax)
 
     ax = axes[2]
     conv = s[np.isclose(s.kd, convergence_kd)]
@@ -172,7 +178,7 @@ def figure(table: pd.DataFrame, out: Path, profile_kd: float, convergence_kd: fl
         for _, r in g.iterrows():
             ax.annotate(f"d/dx={r.d_over_dx:g}", (r.wall_time_loop_s, abs(100 * r.height_error_1L)), fontsize=7, textcoords="offset points", xytext=(4, 4))
     ax.set(xlabel="time-loop wall time (s)", ylabel="|height error| at x = L (%)", title=f"Error against run time, kd = {convergence_kd:g}")
-    ax.legend(fontsize=8)
+    below(ax)
     fig.tight_layout()
     save_figure(fig, out)
 

@@ -209,11 +209,11 @@ def decay_rows(run: WaveRun, elevation: list[dict]) -> list[dict]:
         decay, span = np.nan, (np.nan, np.nan)
     else:
         xs, amps, errors = np.array(pts).T
-        slope = np.polyfit(xs, np.log(amps), 1)[0]
-        decay = 1.0 - math.exp(slope * wavelength)
-        # the slope's error from the gauges' own (independent windows, independent errors):
-        # var = sum(w_i^2 var(ln H_i)) for the unweighted slope's weights w_i
+        # the least-squares slope of ln H is sum(w_i ln H_i) with these weights, so its error from
+        # the gauges' own (independent windows, independent errors) is sum(w_i^2 var(ln H_i))
         weights = (xs - xs.mean()) / np.sum((xs - xs.mean()) ** 2)
+        slope = float(np.sum(weights * np.log(amps)))
+        decay = 1.0 - math.exp(slope * wavelength)
         slope_stderr = math.sqrt(float(np.sum(weights**2 * (errors / amps) ** 2)))
         decay_stderr = math.exp(slope * wavelength) * wavelength * slope_stderr
         span, note = (float(xs.min()), float(xs.max())), f"fit of ln H over {len(pts)} gauges, x = {xs.min():.3g} to {xs.max():.3g} m"
@@ -250,10 +250,10 @@ def method_label(solver: str, config: dict) -> str:
         label += f" cfl={cfl:g}"
     if viscosity != DEFAULT_VISCOSITY:
         label += f" {viscosity} viscosity"
-    walls = config.get("wcsph", {}).get("boundary", DEFAULT_WALLS)
+    wcsph_options = config.get("wcsph", {})
+    walls = wcsph_options.get("boundary", DEFAULT_WALLS)
     if solver == "wcsph" and walls != DEFAULT_WALLS:
         label += f" {walls} walls"
-    wcsph_options = config.get("wcsph", {})
     corrected = bool(wcsph_options.get("gradient_correction", DEFAULT_GRADIENT_CORRECTION))
     if solver == "wcsph" and corrected != DEFAULT_GRADIENT_CORRECTION:
         label += " gradient correction" if corrected else " plain gradient"

@@ -34,13 +34,11 @@ METHOD_FIELDS = {
     "correction_blend_width": ("wcsph", "correction_blend_width"),
 }
 METHOD_KEYS = {"solver", "kernel", "h_over_dx", "cfl", *METHOD_FIELDS}
-#: options an ISPH run would ignore: its dummies always take the extrapolated pressure, as rows of
-#: its PPE, and its gradients are always renormalised
+#: options an ISPH run would ignore, every one of the scene's wcsph section: its dummies always take
+#: the extrapolated pressure, as rows of its PPE, and its gradients are always renormalised
 WCSPH_ONLY = {
-    "boundary": "a WCSPH wall model",
-    "gradient_correction": "a WCSPH option (ISPH always renormalises its gradients)",
-    "correction_min_determinant": "a WCSPH option (ISPH always renormalises its gradients)",
-    "correction_blend_width": "a WCSPH option (ISPH always renormalises its gradients)",
+    key: "a WCSPH wall model" if key == "boundary" else "a WCSPH option (ISPH always renormalises its gradients)"
+    for key, (group, _) in METHOD_FIELDS.items() if group == "wcsph"
 }
 SCENE_SCHEMA = common_schema("wave_tank")
 
