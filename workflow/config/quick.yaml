@@ -17,7 +17,7 @@ wave_tank:
     # of the lattice is short by 1 - M (0.6% for Wendland), and its height decay per wavelength at
     # d/dx = 20, kd = 1.3 was 4.02 +- 0.55%, corrected 2.49 +- 0.60%. The correction fades in from
     # det M = 0.5 to 0.8, so the free-surface row keeps the plain gradient: switched on at det M =
-    # 0.6 instead, it left 5-16% of the wave amplitude as surface noise at the gauges, against 3-4%
+    # 0.6 instead, it left 5-20% of the wave amplitude as surface noise at the gauges, against 1.5-4.5%
     # blended (README, "WCSPH's kernel gradient correction" and "Blending the correction in")
     wcsph_corrected: {solver: wcsph, kernel: wendland_c2, h_over_dx: 1.7, viscosity: laminar, boundary: extrapolated, gradient_correction: true, correction_min_determinant: 0.5, correction_blend_width: 0.3}
   kd: [0.6, 1.0, 1.6]  # the frequency grid, as relative depth
