@@ -46,13 +46,20 @@ class WcsphIntegrator:
     evaluations_per_step = 2
     #: the body force is the pair reaction: the momentum this solver's pair forces exchange with a body
     body_force_estimate = "pair"
-    series: dict = {}
-    stats: dict = {}
+    #: the compressibility the health check bounds (solver.timeloop.DENSITY_BOUNDS), as a series:
+    #: how near a run came to failing, where the check only says that it did
+    series = {"density_deviation_max": ("largest |rho / rho0 - 1| over the fluid particles", "1")}
     snapshot_variables: dict = {}
 
     @staticmethod
     def snapshot_fields():
         return {}
+
+    def sampled_series(self) -> dict[str, float]:
+        """``series`` at the current state (computed at the sample, so a resumed run reads the same)."""
+        p = self.particles
+        rho = p.rho[p.kind == FLUID]
+        return {"density_deviation_max": float(np.abs(rho / self.rho0 - 1.0).max()) if rho.size else 0.0}
 
     def __init__(self, scene, boundary_forces: bool = False):
         cfg = scene.config
@@ -390,6 +397,10 @@ class IsphIntegrator:
 
     def snapshot_fields(self):
         return {"free_surface": self.surface, "surface_normal_x": self.normal_x, "surface_normal_z": self.normal_z}
+
+    def sampled_series(self) -> dict[str, float]:
+        """``series`` as of the last pressure solve and free-surface detection."""
+        return {name: float(self.stats[name]) for name in self.series}
 
     def checkpoint_state(self) -> dict:
         return {

@@ -118,7 +118,7 @@ class Sampler:
         fluid = p.kind == FLUID
         ke = 0.5 * float(np.sum(p.mass[fluid] * (p.u[fluid] ** 2 + p.w[fluid] ** 2)))
         series = {name: d.compute(p) for name, d in self.scene.diagnostics.items()}
-        series.update({name: float(self.integrator.stats[name]) for name in self.integrator.series})
+        series.update(self.integrator.sampled_series())
         if self.scene.force_groups:
             pair_pressure = self.integrator.force_pressure()
             for body, group in self.scene.force_groups.items():

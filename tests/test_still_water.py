@@ -93,3 +93,17 @@ def test_extrapolated_walls_reduce_the_bias(tmp_path):
     assert np.all(ratio > 1.0) and np.all(ratio < 1.025), ratio
     assert np.abs(ds.u.values).max() < 0.01 * np.sqrt(G * DEPTH)
 
+
+
+def test_density_deviation_series_is_the_hydrostatic_compression(still_water):
+    """The recorded largest |rho / rho0 - 1| is the Tait compression at the deepest fluid
+    particle, (1 + 7 g (d - dx/2) / c0^2)^(1/7) - 1: the tank is at rest, so nothing else
+    compresses it. Measured: +0.7% at the end, +0.8% at most over the run (the deepest row's
+    density carries the continuity equation's lattice error at the bottom wall); 2% and 5%."""
+    ds = still_water
+    dx, c0 = ds.attrs["dx"], ds.attrs["sound_speed"]
+    expected = (1.0 + 7.0 * G * (DEPTH - dx / 2) / c0**2) ** (1.0 / 7.0) - 1.0
+    series = ds.density_deviation_max.values
+    assert ds.density_deviation_max.attrs["units"] == "1"
+    assert series[-1] == pytest.approx(expected, rel=0.02)
+    assert series.max() < 1.05 * expected  # no start-up transient beyond the compression
