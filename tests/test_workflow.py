@@ -51,10 +51,15 @@ def test_snakemake_dry_run_plans_every_scene():
     assert "wildcards: case=semicircle_sway, method=isph, w=0.6, a=0.1, r=5, seed=1" in log
     assert "run_sway_member" in log
     assert "results/runs/semicircle_sway/wcsph_w0.6_a0.1_r5_s1.nc" not in log  # WCSPH has no seed
+    # the stability grid: every case, solver and swept value, and its table
+    for run in ("time_step_isph_1", "sound_speed_wcsph_5", "steep_wave_wcsph_0.1", "sway_amplitude_isph_0.05"):
+        assert f"results/runs/stability/{run}.nc" in log
+    assert "results/runs/stability/sound_speed_isph_5.nc" not in log  # a WCSPH-only case
+    assert "results/tables/stability.csv" in log
     # the timing table waits for every run, ensemble members included
     timing = log[log.index("rule study_timing"):]
     timing = timing[:timing.index("output:")]
-    for run in ("results/runs/dam_break_isph.nc", "results/runs/wave_tank/wcsph_corrected_kd1_r20.nc", "results/runs/semicircle_sway/isph_w1.2_a0.1_r5_s2.nc", "results/runs/sway/wcsph_w1_a0.2_r5.nc"):
+    for run in ("results/runs/dam_break_isph.nc", "results/runs/wave_tank/wcsph_corrected_kd1_r20.nc", "results/runs/semicircle_sway/isph_w1.2_a0.1_r5_s2.nc", "results/runs/sway/wcsph_w1_a0.2_r5.nc", "results/runs/stability/time_step_wcsph_0.5.nc"):
         assert run in timing
 
 

@@ -77,3 +77,29 @@ semicircle_sway:  # Vugts' (1968) semicircle, R = B/2 = T, in forced sway: again
   ensemble:
     methods: [isph]
     seeds: [1, 2]
+
+stability:  # stiff and extreme cases: each sweeps one scene key away from the scene's defaults, with each solver
+  # listed. The table (results/tables/stability.csv) says whether each run completed or which health
+  # check stopped it and when, and how near it came: WCSPH's largest density deviation, ISPH's
+  # most pressure-solve iterations, the kinetic energy against the energy the scene can release
+  cases:
+    time_step:  # the dam break through its impact on the far wall (t sqrt(2g/a) = 8.9) at growing Courant numbers
+      scene: dam_break
+      solvers: [wcsph, isph]
+      set: {time.end: 1.0}
+      sweep: {time.cfl: [0.2, 0.5, 1.0]}
+    sound_speed:  # WCSPH's stiffness: the time step falls as 1/c0; a soft c0 compresses the water
+      scene: dam_break
+      solvers: [wcsph]
+      set: {time.end: 1.0}
+      sweep: {wcsph.sound_speed_factor: [5, 10, 20, 40]}
+    steep_wave:  # kd = 1 at d/dx = 10, up to 0.93 of the breaking limit H/L = 0.142 tanh(kd) = 0.108
+      scene: wave_tank
+      solvers: [wcsph, isph]
+      set: {resolution.dx: 0.05, time.end: 10.0}
+      sweep: {wave.steepness: [0.02, 0.06, 0.1]}
+    sway_amplitude:  # the rectangle at omega' = 1, T/dx = 5, sway amplitude a/T = 0.1 and 0.5
+      scene: sway_section
+      solvers: [wcsph, isph]
+      set: {resolution.dx: 0.02}
+      sweep: {motion.amplitude: [0.01, 0.05]}

@@ -1,0 +1,132 @@
+"""The stability grid's table: did each stiff or extreme run complete, and how near did it come
+to failing.
+
+Each case of the study's ``stability`` settings sweeps one scene key (``sweep``) for each of its
+solvers (``workflow/scripts/stability_scene.py`` writes the scenes; run files are named
+``<case>_<solver>_<value>``). A run either completes (``status = ok``) or the solver's health check
+stops it and writes why (non-finite state, a fluid density outside [0.8, 1.25] rho0, particles
+leaving the domain, a collapsed time step, an unconverged pressure solve): that is the case's
+stability limit, and the row keeps the reason and the time it happened.
+
+How near a completed run came, where the scene gives a measure:
+- WCSPH: the largest density deviation |rho/rho0 - 1| over the run (the weakly compressible
+  assumption wants about 1%; the health check stops at -20% / +25%).
+- ISPH: the most iterations a pressure solve took, and how many solves fell back to the plain
+  operators.
+- Energy: the largest fluid kinetic energy against an upper bound where one exists. For the dam
+  break it is the potential energy the column can release, rho g a H (H - h_end) / 2 with h_end
+  = a H / L the depth once the water is spread over the box floor; the box does no work and both
+  solvers dissipate, so a healthy run stays below it (the compression energy a WCSPH run stores
+  is of order (g H / c0^2) of it). Other scenes are driven (paddle, body) and report no bound.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import xarray as xr
+
+from .outputs import write_csv
+
+
+def _dotted(document: dict, key: str):
+    node = document
+    for part in key.split("."):
+        if not isinstance(node, dict) or part not in node:
+            raise KeyError(key)
+        node = node[part]
+    return node
+
+
+def swept_keys(settings: dict) -> dict[str, str]:
+    """case -> its one swept dotted scene key."""
+    keys = {}
+    for case, spec in (settings.get("cases") or {}).items():
+        sweep = (spec or {}).get("sweep") or {}
+        if len(sweep) != 1:
+            raise ValueError(f"stability.cases.{case}.sweep must hold exactly one key; got {sorted(sweep)}")
+        keys[case] = next(iter(sweep))
+    return keys
+
+
+def case_of(stem: str, solver: str, cases) -> str:
+    """The case whose run name ``<case>_<solver>_<value>`` this is (the longest matching name)."""
+    matches = [c for c in cases if stem.startswith(f"{c}_{solver}_")]
+    if not matches:
+        raise ValueError(f"run {stem!r} ({solver}) is not named <case>_<solver>_<value> for any case of the stability settings ({', '.join(cases) or 'none'})")
+    return max(matches, key=len)
+
+
+def energy_bound(scene: dict) -> float:
+    """An upper bound of the fluid's kinetic energy per metre of span (J/m), NaN where the scene is
+    driven and has none."""
+    if scene.get("scene") != "dam_break":
+        return float("nan")
+    a, height, length = scene["column"]["width"], scene["column"]["height"], scene["box"]["length"]
+    rho, g = scene["fluid"]["density"], scene["fluid"]["gravity"]
+    h_end = a * height / length
+    return 0.5 * rho * g * a * height * (height - h_end)
+
+
+def stability_row(path, settings: dict) -> dict:
+    path = Path(path)
+    with xr.open_dataset(path) as ds:
+        attrs = dict(ds.attrs)
+        scene = json.loads(attrs["scene_json"])
+        solver = attrs["solver"]
+        keys = swept_keys(settings)
+        case = case_of(path.stem, solver, keys)
+        parameter = keys[case]
+        try:
+            value = _dotted(scene, parameter)
+        except KeyError:
+            raise ValueError(f"{path}: the run's scene has no key {parameter!r}, the one stability.cases.{case} sweeps") from None
+        status = str(attrs["status"])
+        t = ds.time.values
+        t_end = float(scene["time"]["end"])
+        t_reached = float(t[-1]) if t.size else 0.0
+        n_steps = int(attrs.get("n_steps", 0))
+        ke_max = float(np.nanmax(ds.kinetic_energy.values)) if t.size else float("nan")
+        bound = energy_bound(scene)
+        row = dict(
+            case=case, parameter=parameter, value=float(value), solver=solver, run=path.stem,
+            status=status, completed=status == "ok",
+            failure=status.removeprefix("failed: ") if status.startswith("failed") else "",
+            t_reached=t_reached, t_end=t_end, n_steps=n_steps,
+            mean_time_step=t_reached / n_steps if n_steps else float("nan"),
+            n_particles=int(attrs["n_particles"]),
+            kinetic_energy_max=ke_max, kinetic_energy_bound=bound, kinetic_energy_over_bound=ke_max / bound,
+            density_deviation_max=float(np.nanmax(ds.density_deviation_max.values)) if "density_deviation_max" in ds and t.size else float("nan"),
+            ppe_iterations_max=float(np.nanmax(ds.ppe_iterations.values)) if "ppe_iterations" in ds and t.size else float("nan"),
+            ppe_fallbacks=float(ds.ppe_fallbacks.values[-1]) if "ppe_fallbacks" in ds and t.size else float("nan"),
+            wall_time_loop_s=float(attrs["wall_time_loop_s"]),
+        )
+    row["stable"] = bool(row["completed"] and not row["kinetic_energy_over_bound"] > 1.0)
+    return row
+
+
+def stability_table(runs, settings: dict) -> pd.DataFrame:
+    table = pd.DataFrame([stability_row(r, settings) for r in runs])
+    return table.sort_values(["case", "solver", "value"], ignore_index=True)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m analysis.stability", description="The stability grid: completion or failure of each stiff or extreme run, and its margins (density deviation, pressure-solve iterations, kinetic energy against its bound); one CSV row per run.")
+    parser.add_argument("runs", nargs="+", type=Path, help="netCDF outputs of the stability grid's runs")
+    parser.add_argument("--settings", required=True, help="the study configuration's stability section, as JSON")
+    parser.add_argument("-o", "--output", type=Path, required=True, help="CSV table to write")
+    args = parser.parse_args(argv)
+    try:
+        table = stability_table(args.runs, json.loads(args.settings))
+    except (ValueError, KeyError, OSError) as exc:
+        raise SystemExit(f"error: {exc}")
+    write_csv(table, args.output)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
