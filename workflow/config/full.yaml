@@ -106,12 +106,12 @@ stability:  # stiff and extreme cases: each sweeps one scene key away from the s
       set: {time.end: 1.0}
       sweep: {wcsph.sound_speed_factor: [5, 10, 20, 40]}
     steep_wave:  # kd = 1 at d/dx = 10, up to 0.93 of the breaking limit H/L = 0.142 tanh(kd) = 0.108
-      scene: wave_tank
+      scene: wave_tank  # walls 1 m high: H = 0.31 m at H/L = 0.1
       solvers: [wcsph, isph]
-      set: {resolution.dx: 0.05, time.end: 10.0}
+      set: {resolution.dx: 0.05, time.end: 10.0, tank.height: 1.0}
       sweep: {wave.steepness: [0.02, 0.06, 0.1]}
     sway_amplitude:  # the rectangle at omega' = 1, T/dx = 5, sway amplitude a/T = 0.1 and 0.5
-      scene: sway_section
+      scene: sway_section  # freeboard 1.6 T: the run-up at a/T = 0.5 needs more than 2 a + 2 dx = 1.4 T
       solvers: [wcsph, isph]
-      set: {resolution.dx: 0.02}
+      set: {resolution.dx: 0.02, section.freeboard: 0.16}
       sweep: {motion.amplitude: [0.01, 0.05]}

@@ -3,7 +3,8 @@
 A case (``stability.cases.<name>`` of the study configuration) is a built-in scene, the keys it
 sets away from that scene's defaults (``set``, dotted scene keys) and one swept key with its
 values (``sweep``), run with each of its ``solvers``. The scene file is validated against the
-scene's schema here, so a wrong key or value stops the workflow at this rule with the field named.
+scene's schema and built here, so a wrong key or value, or a scene that cannot be built, stops the
+workflow at this rule with the field named.
 """
 
 import argparse
@@ -17,7 +18,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from scene_file import write_scene_file  # noqa: E402
 
 from solver.config import ConfigError, Section, set_dotted, validate  # noqa: E402
-from solver.scenes import scene_module  # noqa: E402
+from solver.scenes import build_scene, scene_module  # noqa: E402
 
 SOLVERS = ("wcsph", "isph")
 CASE_KEYS = {"scene", "solvers", "set", "sweep"}
@@ -69,7 +70,9 @@ def scene(name: str, solver: str, label: str, settings: dict) -> dict:
         for dotted, value in (case.get("set") or {}).items():
             set_dotted(document, dotted, value, module.SCHEMA)
         set_dotted(document, key, matching[0], module.SCHEMA)
-        Section(validate(document, module.SCHEMA))
+        # building checks what the schema cannot (a wave too high for the walls, a probe outside
+        # the tank): the grid's scenes are small, and a bad one then stops here, not mid-study
+        build_scene(Section(validate(document, module.SCHEMA)))
     except ConfigError as exc:
         raise ValueError(f"stability.cases.{name}: {exc}") from None
     return document
