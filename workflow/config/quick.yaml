@@ -1,4 +1,4 @@
-# Default study: runs on a 2-core machine (33 min measured before the semicircle's ensemble). The full-resolution grid of issue #4
+# Default study: runs on a 2-core machine in about 83 min (2026-12-18, idle: 75.2 min for all but the stability grid, which took 474 s more). The full-resolution grid of issue #4
 # (d/dx = 40, kd 0.6 to 2.5) is workflow/config/full.yaml, for the cluster profile.
 solvers: [wcsph, isph]
 
