@@ -47,25 +47,24 @@ def test_every_grid_point_writes_a_scene_that_loads(tmp_path, config):
 
 
 @pytest.mark.parametrize(
-    "case, message",
+    "case, value, message",
     [
-        ({"scene": "dam_break", "solvers": ["wcsph"]}, "needs scene, solvers and sweep"),
-        ({"scene": "dam_break", "solvers": ["sph"], "sweep": {"time.cfl": [0.2]}}, "solvers must be a list of distinct solvers"),
-        ({"scene": "dam_break", "solvers": ["wcsph"], "sweep": {"time.cfl": [0.2], "time.end": [1.0]}}, "exactly one dotted scene key"),
-        ({"scene": "dam_break", "solvers": ["wcsph"], "sweep": {"time.cfl": [0.2, 0.2]}}, "distinct values"),
-        ({"scene": "dam_break", "solvers": ["wcsph"], "sweep": {"time.cfl": ["fast"]}}, "must be numbers"),
-        ({"scene": "dam_break", "solvers": ["wcsph"], "sweep": {"time.cfll": [0.2]}}, "scene field 'time.cfll'"),
-        ({"scene": "dam_break", "solvers": ["wcsph"], "sweep": {"time.cfl": [2.0]}}, "scene field 'time.cfl'"),
-        ({"scene": "dam_break", "solvers": ["wcsph"], "set": {"column.width": -1}, "sweep": {"time.cfl": [0.2]}}, "scene field 'column.width'"),
+        ({"scene": "dam_break", "solvers": ["wcsph"]}, "0.2", "needs scene, solvers and sweep"),
+        ({"scene": "dam_break", "solvers": ["sph"], "sweep": {"time.cfl": [0.2]}}, "0.2", "solvers must be a list of distinct solvers"),
+        ({"scene": "dam_break", "solvers": ["wcsph"], "sweep": {"time.cfl": [0.2], "time.end": [1.0]}}, "0.2", "exactly one dotted scene key"),
+        ({"scene": "dam_break", "solvers": ["wcsph"], "sweep": {"time.cfl": [0.2, 0.2]}}, "0.2", "distinct values"),
+        ({"scene": "dam_break", "solvers": ["wcsph"], "sweep": {"time.cfl": ["fast"]}}, "0.2", "must be numbers"),
+        ({"scene": "dam_break", "solvers": ["wcsph"], "sweep": {"time.cfl": [0.2]}}, "0.3", "has no value 0.3"),
+        ({"scene": "dam_break", "solvers": ["wcsph"], "sweep": {"time.cfll": [0.2]}}, "0.2", "scene field 'time.cfll'"),
+        ({"scene": "dam_break", "solvers": ["wcsph"], "sweep": {"time.cfl": [2.0]}}, "2", "scene field 'time.cfl'"),
+        ({"scene": "dam_break", "solvers": ["wcsph"], "set": {"column.width": -1}, "sweep": {"time.cfl": [0.2]}}, "0.2", "scene field 'column.width'"),
         # valid for the schema, but the wave overtops the walls: found by building the scene
-        ({"scene": "wave_tank", "solvers": ["wcsph"], "set": {"resolution.dx": 0.05}, "sweep": {"wave.steepness": [0.1]}}, "scene field 'tank.height'"),
+        ({"scene": "wave_tank", "solvers": ["wcsph"], "set": {"resolution.dx": 0.05}, "sweep": {"wave.steepness": [0.1]}}, "0.1", "scene field 'tank.height'"),
     ],
 )
-def test_a_malformed_case_is_one_line_naming_it(tmp_path, case, message):
+def test_a_malformed_case_is_one_line_naming_it(tmp_path, case, value, message):
     module = scene_script()
     settings = {"cases": {"bad": case}}
-    (values,) = case.get("sweep", {"": [0.2]}).values() if len(case.get("sweep", {})) == 1 else ([0.2],)
-    value = f"{values[0]:g}" if isinstance(values[0], float) else "0.2"
     out = tmp_path / "bad.yaml"
     with pytest.raises(SystemExit) as exc:
         module.main(["--case", "bad", "--solver", "wcsph", "--value", value, "--settings", json.dumps(settings), "-o", str(out)])

@@ -19,6 +19,7 @@ def stability_runs():
 STABILITY_RUNS = [f"results/runs/stability/{case}_{solver}_{value}.nc" for case, solver, value in stability_runs()]
 STABILITY_TARGETS = ["results/tables/stability.csv"] if STABILITY_RUNS else []
 
+
 rule stability_scene:
     input:
         "workflow/scripts/stability_scene.py",
