@@ -72,13 +72,13 @@ def energy_bound(scene: dict) -> float:
     return 0.5 * rho * g * a * height * (height - h_end)
 
 
-def stability_row(path, settings: dict) -> dict:
+def stability_row(path, keys: dict[str, str]) -> dict:
+    """One run's row; ``keys`` is ``swept_keys`` of the stability settings."""
     path = Path(path)
     with xr.open_dataset(path) as ds:
         attrs = dict(ds.attrs)
         scene = json.loads(attrs["scene_json"])
         solver = attrs["solver"]
-        keys = swept_keys(settings)
         case = case_of(path.stem, solver, keys)
         parameter = keys[case]
         try:
@@ -110,7 +110,8 @@ def stability_row(path, settings: dict) -> dict:
 
 
 def stability_table(runs, settings: dict) -> pd.DataFrame:
-    table = pd.DataFrame([stability_row(r, settings) for r in runs])
+    keys = swept_keys(settings)
+    table = pd.DataFrame([stability_row(r, keys) for r in runs])
     return table.sort_values(["case", "solver", "value"], ignore_index=True)
 
 
