@@ -95,6 +95,9 @@ class RunWriter:
         self._var("step", "i8", ("time",), "time-step count at the sample", "1")
         self._var("dt", "f8", ("time",), "time step in use at the sample", "s")
         self._var("kinetic_energy", "f8", ("time",), "kinetic energy of the fluid per metre of span", "J m-1")
+        # with the kinetic energy, the mechanical energy whose change is the work done on the fluid
+        # (by moving walls) less what the scheme dissipates: in a closed box it may only fall
+        self._var("potential_energy", "f8", ("time",), "gravitational potential energy of the fluid per metre of span, relative to z = 0", "J m-1")
         for name, (long_name, units) in self.series.items():
             self._var(name, "f8", ("time",), long_name, units)
 
@@ -142,8 +145,8 @@ class RunWriter:
             v.units = units
 
     # -- data -----------------------------------------------------------------------------------
-    def sample(self, t, step, dt, kinetic_energy, elevation, pressure, u, w, series: dict[str, float]):
-        self._buffer.append(dict(time=t, step=step, dt=dt, kinetic_energy=kinetic_energy, elevation=elevation, pressure=pressure, u=u, w=w, **series))
+    def sample(self, t, step, dt, kinetic_energy, potential_energy, elevation, pressure, u, w, series: dict[str, float]):
+        self._buffer.append(dict(time=t, step=step, dt=dt, kinetic_energy=kinetic_energy, potential_energy=potential_energy, elevation=elevation, pressure=pressure, u=u, w=w, **series))
         if len(self._buffer) >= FLUSH_EVERY:
             self.flush()
 

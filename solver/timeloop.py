@@ -117,6 +117,7 @@ class Sampler:
         uw = interpolate(pr.velocity_x, pr.velocity_z, *args, np.vstack((p.u, p.w)), *grid, self.linear_probes)
         fluid = p.kind == FLUID
         ke = 0.5 * float(np.sum(p.mass[fluid] * (p.u[fluid] ** 2 + p.w[fluid] ** 2)))
+        pe = self.scene.gravity * float(np.sum(p.mass[fluid] * p.z[fluid]))
         series = {name: d.compute(p) for name, d in self.scene.diagnostics.items()}
         series.update(self.integrator.sampled_series())
         if self.scene.force_groups:
@@ -132,7 +133,7 @@ class Sampler:
                     for estimate, value in forces.items():
                         series[force_series_name(body, estimate)] = value
                 series[force_series_name(body)] = forces[primary_force_estimate(self.scene, body)]
-        return ke, elevation, pressure, uw[0], uw[1], series
+        return ke, pe, elevation, pressure, uw[0], uw[1], series
 
 
 #: fluid densities outside [DENSITY_BOUNDS] x rho0 mean a blown-up WCSPH run (a healthy one

@@ -3,6 +3,7 @@
 import math
 
 import numpy as np
+import pytest
 
 A, H, G = 0.25, 0.5, 9.81
 
@@ -25,6 +26,18 @@ def test_collapse_to_T3(run_scene):
     assert np.all(front <= A + 2 * math.sqrt(G * H) * t + dx)
     # By T = 3 the front has advanced well beyond the column (Martin & Moyce: Z = x/a ~ 3.5).
     assert front[-1] / A > 2.5
+    # Potential energy: the column's rho g a H^2 / 2, up to WCSPH's hydrostatic compression of
+    # the particle masses (mean gH/c0^2 / 2 = 0.125% at c0 = 20 sqrt(gH); measured +0.083%).
+    pe = ds.potential_energy.values
+    assert ds.potential_energy.attrs["units"] == "J m-1"
+    assert pe[0] == pytest.approx(1000.0 * G * A * H**2 / 2, rel=2e-3)
+    # The box does no work: the mechanical energy may only fall. Allowance: the elastic energy of
+    # that compression, which the release turns into motion (about 0.1% of what the column can
+    # release, rho g a H (H - h_end) / 2 = 245.25 J/m, h_end = a H / L; measured +0.10% at
+    # t = 0.01 s); by T = 3 artificial viscosity has taken 8.8% of it.
+    released = 1000.0 * G * A * H * (H - A * H / 1.25) / 2
+    gain = (ds.kinetic_energy.values + pe - pe[0]) / released
+    assert gain.max() < 5e-3 and gain[-1] < 0.0
 
 
 def test_collapse_with_shifting_stays_in_the_box(run_scene):
