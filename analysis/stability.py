@@ -17,7 +17,10 @@ How near a completed run came, where the scene gives a measure:
   break it is the potential energy the column can release, rho g a H (H - h_end) / 2 with h_end
   = a H / L the depth once the water is spread over the box floor; the box does no work and both
   solvers dissipate, so a healthy run stays below it (the compression energy a WCSPH run stores
-  is of order (g H / c0^2) of it). Other scenes are driven (paddle, body) and report no bound.
+  is of order (g H / c0^2) of it). Sharper, and for the same closed scenes: the largest gain of
+  the mechanical energy (kinetic plus potential) over its initial value, against the same bound.
+  It may only fall; a run that makes more than ``ENERGY_GAIN_TOLERANCE`` of the bound is not
+  counted stable. Other scenes are driven (paddle, body) and report neither.
 """
 
 from __future__ import annotations
@@ -31,6 +34,13 @@ import pandas as pd
 import xarray as xr
 
 from .outputs import write_csv
+
+
+#: the largest mechanical-energy gain, as a share of the energy the column can release, that a
+#: run may make and count as stable. WCSPH releases its compression (measured +0.10% at c0 = 20
+#: sqrt(g H)); ISPH's projection gains 1-2.4% during the collapse (an accuracy matter, reported in
+#: the column); the impact's blow-ups made 18% and more before they failed
+ENERGY_GAIN_TOLERANCE = 0.05
 
 
 def _dotted(document: dict, key: str):
@@ -92,6 +102,11 @@ def stability_row(path, keys: dict[str, str]) -> dict:
         n_steps = int(attrs.get("n_steps", 0))
         ke_max = float(np.nanmax(ds.kinetic_energy.values)) if t.size else float("nan")
         bound = energy_bound(scene)
+        if t.size and "potential_energy" in ds and np.isfinite(bound):
+            energy = ds.kinetic_energy.values + ds.potential_energy.values
+            gain = float(np.nanmax(energy - energy[0])) / bound
+        else:
+            gain = float("nan")
         row = dict(
             case=case, parameter=parameter, value=float(value), solver=solver, run=path.stem,
             status=status, completed=status == "ok",
@@ -100,12 +115,13 @@ def stability_row(path, keys: dict[str, str]) -> dict:
             mean_time_step=t_reached / n_steps if n_steps else float("nan"),
             n_particles=int(attrs["n_particles"]),
             kinetic_energy_max=ke_max, kinetic_energy_bound=bound, kinetic_energy_over_bound=ke_max / bound,
+            energy_gain_over_bound=gain,
             density_deviation_max=float(np.nanmax(ds.density_deviation_max.values)) if "density_deviation_max" in ds and t.size else float("nan"),
             ppe_iterations_max=float(np.nanmax(ds.ppe_iterations.values)) if "ppe_iterations" in ds and t.size else float("nan"),
             ppe_fallbacks=float(ds.ppe_fallbacks.values[-1]) if "ppe_fallbacks" in ds and t.size else float("nan"),
             wall_time_loop_s=float(attrs["wall_time_loop_s"]),
         )
-    row["stable"] = bool(row["completed"] and not row["kinetic_energy_over_bound"] > 1.0)
+    row["stable"] = bool(row["completed"] and not row["kinetic_energy_over_bound"] > 1.0 and not row["energy_gain_over_bound"] > ENERGY_GAIN_TOLERANCE)
     return row
 
 
@@ -116,7 +132,7 @@ def stability_table(runs, settings: dict) -> pd.DataFrame:
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m analysis.stability", description="The stability grid: completion or failure of each stiff or extreme run, and its margins (density deviation, pressure-solve iterations, kinetic energy against its bound); one CSV row per run.")
+    parser = argparse.ArgumentParser(prog="python -m analysis.stability", description="The stability grid: completion or failure of each stiff or extreme run, and its margins (density deviation, pressure-solve iterations, kinetic energy and mechanical-energy gain against the releasable energy); one CSV row per run.")
     parser.add_argument("runs", nargs="+", type=Path, help="netCDF outputs of the stability grid's runs")
     parser.add_argument("--settings", required=True, help="the study configuration's stability section, as JSON")
     parser.add_argument("-o", "--output", type=Path, required=True, help="CSV table to write")

@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import xarray as xr
 import yaml
 
 from analysis import stability
@@ -117,9 +118,33 @@ def test_the_table_says_which_run_completed_and_how_near_it_came(dam_break_pair,
     # than all of it (measured: 0.62 of it by t sqrt(2g/a) = 3.1; the blown-up run reached 0.80
     # before the density check stopped it)
     assert 0.4 < ok.kinetic_energy_over_bound < 1.0
+    # the mechanical energy may only fall: the healthy run releases its compression (measured
+    # +0.12% of the bound); the blown-up one made 4.2% before the density check stopped it
+    assert 0.0 < ok.energy_gain_over_bound < 5e-3
+    assert failed.energy_gain_over_bound > 0.01
     # c0 = 20 sqrt(g H): the static compression at the bottom is g H / c0^2 = 0.25%, the surge adds
     # its dynamic pressure (measured: 0.58% at most); the health check allows 20%
     assert 0.0025 < ok.density_deviation_max < 0.02
     assert failed.density_deviation_max > 0.19  # it failed on density: 0.198 at the last sample
     assert np.isnan(ok.ppe_iterations_max)
     assert ok.case == "impact" and ok.parameter == "time.cfl" and ok.solver == "wcsph"
+
+
+def test_a_completed_run_that_makes_energy_is_not_stable(dam_break_pair, tmp_path):
+    """The verdict's energy criterion on its own: the healthy run's file with 20% of the
+    releasable energy added to its potential energy after the first sample still completed, but a
+    closed box cannot gain energy."""
+    healthy, _ = dam_break_pair
+    ds = xr.load_dataset(healthy)
+    bound = stability.energy_bound(json.loads(ds.attrs["scene_json"]))
+    energy = ds.potential_energy.values.copy()
+    energy[1:] += 0.2 * bound
+    ds["potential_energy"] = (ds.potential_energy.dims, energy, ds.potential_energy.attrs)
+    gaining = tmp_path / "impact_wcsph_0.2.nc"
+    ds.to_netcdf(gaining)
+    settings = {"cases": {"impact": {"scene": "dam_break", "solvers": ["wcsph"], "sweep": {"time.cfl": [0.2]}}}}
+    row = stability.stability_table([gaining], settings).iloc[0]
+    assert row.completed and not row.stable
+    mechanical = ds.kinetic_energy.values + ds.potential_energy.values
+    assert row.energy_gain_over_bound == pytest.approx((mechanical - mechanical[0]).max() / bound, rel=1e-9)
+    assert row.energy_gain_over_bound > stability.ENERGY_GAIN_TOLERANCE
