@@ -209,6 +209,7 @@ class IsphIntegrator:
         self.us, self.ws, self.u_old, self.w_old, self.div, self.ax, self.az = (np.zeros(n) for _ in range(7))
         self.lxx, self.lxz, self.lzz = np.ones(n), np.zeros(n), np.ones(n)
         self.identity_l = (np.ones(n), np.zeros(n), np.ones(n))  # L = I: the plain divergence
+        self.divergence_l = (np.ones(n), np.zeros(n), np.ones(n))  # the consistent divergence's L
         self.du, self.dw, self.shift_x, self.shift_z = (np.zeros(n) for _ in range(4))
         self.damping = scene.damping
         self.wall_ax, self.wall_az = np.zeros(n), np.zeros(n)  # zero on fixed walls; moving groups' prescribed acceleration
@@ -283,7 +284,7 @@ class IsphIntegrator:
         # Dirichlet at the free surface itself, half a spacing outside the surface particle's
         # centre along its normal (where the wave gauge also puts the surface): p = rho0 g n_z dx/2
         surface_pressure = self.rho0 * self.g * 0.5 * self.dx * np.maximum(self.normal_z, 0.0)
-        matrix, rhs = isph.assemble_ppe(p.x, p.z, volume, p.kind, self.surface, surface_pressure, nl.start, nl.index, self.kernel, self.h, self.rho0, dt, self.div, self.g, self.wall_ax, self.wall_az, self.lxx, self.lxz, self.lzz, self._density_source(dt), corrected, p.p, self.opts.consistent_operators)
+        matrix, rhs = isph.assemble_ppe(p.x, p.z, volume, p.kind, self.surface, surface_pressure, nl.start, nl.index, self.kernel, self.h, self.rho0, dt, self.div, self.g, self.wall_ax, self.wall_az, self.lxx, self.lxz, self.lzz, self._density_source(dt), corrected, p.p, self.opts.consistent_operators, self.divergence_l)
         norm_b = float(np.linalg.norm(rhs))
         if norm_b == 0.0:
             p.p[:] = 0.0
@@ -366,7 +367,10 @@ class IsphIntegrator:
         isph.predict_velocity(p.x, p.z, p.u, p.w, volume, p.kind, nl.start, nl.index, self.kernel, self.h, self.nu, self.g, dt, self.us, self.ws)
         if self.opts.renormalisation:
             renormalisation_matrices(p.x, p.z, volume, p.kind, nl.start, nl.index, self.kernel, self.h, self.lxx, self.lxz, self.lzz)
-        divergence_l = (self.lxx, self.lxz, self.lzz) if self.opts.consistent_operators else self.identity_l
+        divergence_l = self.identity_l
+        if self.opts.consistent_operators and self.opts.renormalisation:
+            divergence_l = self.divergence_l
+            renormalisation_matrices(p.x, p.z, volume, p.kind, nl.start, nl.index, self.kernel, self.h, *divergence_l, self.opts.divergence_min_determinant, self.opts.divergence_blend_width)
         isph.velocity_divergence(p.x, p.z, self.us, self.ws, volume, p.kind, nl.start, nl.index, self.kernel, self.h, *divergence_l, self.div)
         t0 = time.perf_counter()
         self.solve_pressure(volume, dt)

@@ -9,7 +9,12 @@ all operators evaluated at r^n:
 2. lap(p)_i = (rho0/dt) div(u*)_i                      (divergence-free source)
    div(u*)_i = tr(S_i L_i), S_i = sum_j V_j (u*_j - u*_i) (x) grad_i W_ij, walls at their
    prescribed velocity (``isph.consistent_operators``; the plain sum tr S_i sees only the fluid
-   side of a truncated support: 59% of a linear field's divergence in the top row of a lattice)
+   side of a truncated support: 59% of a linear field's divergence in the top row of a lattice).
+   The divergence's L fades in from det M = ``isph.divergence_min_determinant`` (0.5) to 0.8,
+   where the gradient's is used down to 0.1: one row under a flat surface det M = 0.85, while a
+   jet particle the surface detector misses can have 0.1 and an L that multiplies its
+   divergence tenfold (with one L for both, the dam break's impact gained 18% of the energy the
+   column can release and a particle left the box)
 3. u^{n+1} = u* - (dt/rho0) G_i p,  G_i p = L_i sum_j V_j (p_j - p_i) grad_i W_ij
    (renormalised, exact for linear p)
 4. r^{n+1} = r^n + dt u^{n+1} (symplectic Euler), then shifting and collision control.
@@ -437,7 +442,7 @@ def quadratic_row_scale(matrix, x, z):
     return np.where(usable, 1.0 / np.where(usable, moment, 1.0), 1.0)
 
 
-def assemble_ppe(x, z, volume, kind, surface, surface_pressure, start, index, kernel, h, rho0, dt, div, gravity, wall_ax, wall_az, lxx, lxz, lzz, density_source=None, first_derivative_correction=True, previous_pressure=None, consistent_operators=False):
+def assemble_ppe(x, z, volume, kind, surface, surface_pressure, start, index, kernel, h, rho0, dt, div, gravity, wall_ax, wall_az, lxx, lxz, lzz, density_source=None, first_derivative_correction=True, previous_pressure=None, consistent_operators=False, divergence_l=None):
     """The PPE matrix (CSR) and right-hand side (module docstring).
 
     * Fluid rows whose support reaches a wall: the composition D G of the divergence and the
@@ -458,7 +463,10 @@ def assemble_ppe(x, z, volume, kind, surface, surface_pressure, start, index, ke
     modes.
     With ``consistent_operators`` the D of the D G rows is the renormalised divergence (as ``div``
     must then be) and each narrow row is scaled by ``quadratic_row_scale``: divergence and
-    gradient exact for linear fields, the Laplacian for |r - r_i|^2, up to the free surface.
+    gradient exact for linear fields, the Laplacian for |r - r_i|^2, up to the free surface. The
+    divergence's renormalisation is ``divergence_l`` (the L of the velocity divergence ``div``,
+    which may accept fewer particles than the gradient's: ``isph.divergence_min_determinant``),
+    or the gradient's L where it is None.
     ``div`` is the discrete divergence of u* (walls at their own velocity); ``surface_pressure``
     the Dirichlet values of the free-surface particles; ``density_source``, if given, replaces the
     right-hand side of the rows it is finite on (the blended density-invariant source).
@@ -471,7 +479,11 @@ def assemble_ppe(x, z, volume, kind, surface, surface_pressure, start, index, ke
     eps = WALL_STABILISATION if previous_pressure is not None else 0.0
     stabilised = weight == 1.0  # the pure D G rows
     weight = weight - eps * stabilised
-    dx_op, dz_op = fluid_columns((gx, gz), kind) if consistent_operators else divergence_operator(x, z, volume, kind, start, index, kernel, h)
+    if consistent_operators:
+        divergence_gradient = (gx, gz) if divergence_l is None else gradient_operator(x, z, volume, kind, start, index, kernel, h, *divergence_l)
+        dx_op, dz_op = fluid_columns(divergence_gradient, kind)
+    else:
+        dx_op, dz_op = divergence_operator(x, z, volume, kind, start, index, kernel, h)
     # only the rows near walls carry D G: weight the divergence's rows first, so the products
     # cost those rows alone
     composed = scale_rows(dx_op, weight) @ gx + scale_rows(dz_op, weight) @ gz

@@ -146,6 +146,35 @@ def test_renormalised_divergence_is_exact_for_linear_velocity_up_to_the_free_sur
     assert np.abs(plain[top] / np.trace(a) - 1.0).min() > 0.3  # measured: 0.587 of tr A in the top row, 0.913 in the next
 
 
+def test_the_divergence_is_renormalised_only_where_the_support_is_full_enough():
+    """``isph.divergence_min_determinant``: the scene defaults renormalise the divergence fully
+    from det M = 0.8, so every fluid row under the top row of a still tank (det M 0.85 and more)
+    stays exact for a linear field, while the top row (det M 0.37; a Dirichlet row of the PPE, so
+    its divergence is not used there) keeps the plain sum, as would a splash particle whose near-
+    singular L the gradient still accepts."""
+    from solver.scenes.common import common_schema
+
+    defaults = common_schema("dam_break")["isph"]
+    threshold, width = defaults["divergence_min_determinant"].default, defaults["divergence_blend_width"].default
+    x, z, kind, start, index, h, dx = tiny_tank()
+    volume = np.full(x.shape, dx * dx)
+    gradient_l = [np.empty(x.shape) for _ in range(3)]
+    divergence_l = [np.empty(x.shape) for _ in range(3)]
+    renormalisation_matrices(x, z, volume, kind, start, index, QUARTIC, h, *gradient_l)
+    renormalisation_matrices(x, z, volume, kind, start, index, QUARTIC, h, *divergence_l, threshold, width)
+    a = np.array([[0.3, -0.7], [1.1, 0.5]])
+    u, w = a[0, 0] * x + a[0, 1] * z, a[1, 0] * x + a[1, 1] * z
+    fluid = kind == FLUID
+    top = fluid & (z > -dx)
+    plain, windowed = np.empty(x.shape), np.empty(x.shape)
+    isph.velocity_divergence(x, z, u, w, volume, kind, start, index, QUARTIC, h, np.ones(x.shape), np.zeros(x.shape), np.ones(x.shape), plain)
+    isph.velocity_divergence(x, z, u, w, volume, kind, start, index, QUARTIC, h, *divergence_l, windowed)
+    np.testing.assert_allclose(windowed[fluid & ~top], np.trace(a), rtol=1e-10)
+    np.testing.assert_array_equal(windowed[top], plain[top])
+    # the gradient's L still corrects the top row (its det M is above the gradient's 0.1)
+    assert not np.allclose(gradient_l[0][top], 1.0)
+
+
 def test_wall_stabilisation_keeps_a_steady_pressure_and_removes_the_odd_even_mode():
     """With the last step's pressure p_prev, the wall rows solve D G p + eps (N - D G)(p - p_prev)
     = source: a pressure that solved the unstabilised system is again the solution (the term
@@ -183,7 +212,8 @@ def run(tmp_path, scene, *overrides, name="run.nc", expect=0):
     argv = ["run", scene, "-o", str(out), "--no-progress", "--set", "solver=isph"]
     for o in overrides:
         argv += ["--set", o]
-    assert main(argv) == expect
+    status = main(argv)
+    assert expect is None or status == expect
     return xr.load_dataset(out)
 
 
@@ -237,6 +267,33 @@ def test_dam_break_stable_to_T3(tmp_path):
     assert np.isfinite(front).all()
     assert np.all(front <= a + 2 * math.sqrt(G * height) * ds.time.values + ds.attrs["dx"])
     assert front[-1] / a > 2.5  # measured 4.31 at T = 3 (3.96 with the plain operators)
+
+
+def mechanical_energy_gain(ds):
+    """Largest rise of kinetic plus potential energy over its initial value, as a share of what
+    the dam-break column can release, rho g a H (H - h_end) / 2 with h_end = a H / L."""
+    a, height, length = 0.25, 0.5, 1.25
+    released = 1000.0 * G * a * height * (height - a * height / length) / 2
+    energy = ds.kinetic_energy.values + ds.potential_energy.values
+    return (energy - energy[0]) / released
+
+
+def test_dam_break_impact_makes_no_energy(tmp_path):
+    """Through the impact on the far wall (t = 0.4 s) to t = 1 s, at a/dx = 10, in a box whose 2 m
+    walls the run-up jet (ballistic, 1.6 m at a/dx = 20) cannot overtop. The box does no work, so
+    the mechanical energy may only fall; allowance 5%, what the stability table allows (measured:
+    +1.5% at most, before the impact, and -19.5% by t = 1 s). With the divergence renormalised
+    wherever the gradient is (det M down to 0.1) the impact made energy and the run failed
+    (measured +26% at t = 0.445 s, then 14 times the releasable energy and a particle out of the
+    box at a/dx = 10; +18.5% at a/dx = 20): the bound for that run, 10% by t = 0.5 s, fails if the
+    window stops mattering."""
+    common = ("resolution.dx=0.025", "box.height=2.0")
+    ds = run(tmp_path, "dam_break", *common, "time.end=1.0")
+    assert ds.attrs["status"] == "ok"
+    gain = mechanical_energy_gain(ds)
+    assert gain.max() < 0.05 and gain[-1] < 0.0
+    old = run(tmp_path, "dam_break", *common, "time.end=0.5", "isph.divergence_min_determinant=0.1", "isph.divergence_blend_width=0", name="old_window.nc", expect=None)
+    assert mechanical_energy_gain(old).max() > 0.10
 
 
 def test_unconverged_pressure_solve_stops_the_run(tmp_path, capsys):
