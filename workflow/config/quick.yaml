@@ -84,9 +84,9 @@ stability:  # stiff and extreme cases: each sweeps one scene key away from the s
   # most pressure-solve iterations, the kinetic energy against the energy the scene can release
   cases:
     time_step:  # the dam break through its impact on the far wall (t sqrt(2g/a) = 8.9) at growing Courant numbers
-      scene: dam_break
+      scene: dam_break  # walls 2 m high: ISPH's run-up jet flies ballistically to 1.6 m and would overtop the default 1 m
       solvers: [wcsph, isph]
-      set: {time.end: 1.0}
+      set: {time.end: 1.0, box.height: 2.0}
       sweep: {time.cfl: [0.2, 0.5, 1.0]}
     sound_speed:  # WCSPH's stiffness: the time step falls as 1/c0; a soft c0 compresses the water
       scene: dam_break
