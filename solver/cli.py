@@ -8,6 +8,7 @@ status "interrupted").
 from __future__ import annotations
 
 import argparse
+import os
 import signal
 import sys
 import threading
@@ -21,6 +22,23 @@ EXIT_FAILED_RUN = 3
 EXIT_INTERRUPTED = 130
 
 
+#: thread pools of the libraries under numpy and scipy (OpenBLAS, MKL, OpenMP): ISPH's pressure
+#: solve calls them. Uncapped, each run's pool takes every core, and runs side by side with
+#: ``--threads 1`` oversubscribe the machine (two ISPH tanks at d/dx = 20 on this 2-core machine:
+#: 1244 s for one that took 180 s under Snakemake, which caps them per job)
+LIBRARY_THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+def cap_library_threads(threads: int) -> None:
+    """Cap those pools at ``threads``, where the environment does not already set them. They
+    read the environment when numpy is first imported, so this only acts before that (the
+    command line; not a caller that has imported numpy)."""
+    if "numpy" in sys.modules:
+        return
+    for name in LIBRARY_THREAD_VARIABLES:
+        os.environ.setdefault(name, str(threads))
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="python -m solver",
@@ -32,7 +50,7 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("scene", help="scene YAML file, or the name of a built-in scene (runs its defaults)")
     run.add_argument("-o", "--output", required=True, help="netCDF file to write (appears only when the run ends)")
     run.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE", help="override a scene field, e.g. --set resolution.dx=0.01 (repeatable)")
-    run.add_argument("--threads", type=int, default=None, help="numba threads (default: all cores)")
+    run.add_argument("--threads", type=int, default=None, help="numba threads, and the cap on the numerical libraries' thread pools where the environment sets none (default: all cores)")
     run.add_argument("--checkpoint-every", type=float, default=None, metavar="SECONDS", help="write a checkpoint every SECONDS of simulated time (RUN.nc.checkpoint.*)")
     run.add_argument("--resume", action="store_true", help="continue from the checkpoint of --output")
     bar = run.add_mutually_exclusive_group()
@@ -87,6 +105,8 @@ def _cmd_run(args) -> int:
         return _error(f"--output folder {str(out.parent)!r} does not exist; create it first")
     if args.threads is not None and args.threads < 1:
         return _error(f"--threads must be >= 1, got {args.threads}")
+    if args.threads is not None:
+        cap_library_threads(args.threads)
     if args.checkpoint_every is not None and not args.checkpoint_every > 0:
         return _error(f"--checkpoint-every must be a positive number of simulated seconds, got {args.checkpoint_every}")
     try:

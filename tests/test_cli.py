@@ -21,3 +21,28 @@ def test_bench_variants_are_the_benchmarks():
     from solver.cli import BENCH_VARIANTS
 
     assert tuple(VARIANTS) == BENCH_VARIANTS
+
+
+def test_threads_cap_the_numerical_libraries_pools_unless_the_environment_sets_them():
+    """``--threads`` caps OpenBLAS, MKL and OpenMP where nothing is set, before numpy loads; a
+    value in the environment wins, and once numpy is loaded its pools are fixed, so nothing is
+    touched (the variables would claim a cap that does not hold)."""
+    import os
+
+    probe = (
+        "import os, sys\n"
+        "from solver.cli import cap_library_threads, LIBRARY_THREAD_VARIABLES\n"
+        "if sys.argv[1] == 'loaded':\n"
+        "    import numpy\n"
+        "cap_library_threads(1)\n"
+        "print(' '.join(os.environ.get(n, '-') for n in LIBRARY_THREAD_VARIABLES))\n"
+    )
+    env = {k: v for k, v in os.environ.items() if k not in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")}
+
+    def pools(mode, **extra):
+        done = subprocess.run([sys.executable, "-c", probe, mode], env={**env, **extra}, capture_output=True, text=True, check=True)
+        return done.stdout.split()
+
+    assert pools("fresh") == ["1", "1", "1"]
+    assert pools("fresh", OPENBLAS_NUM_THREADS="2") == ["1", "2", "1"]
+    assert pools("loaded") == ["-", "-", "-"]
