@@ -24,8 +24,9 @@ EXIT_INTERRUPTED = 130
 
 #: thread pools of the libraries under numpy and scipy (OpenBLAS, MKL, OpenMP): ISPH's pressure
 #: solve calls them. Uncapped, each run's pool takes every core, and runs side by side with
-#: ``--threads 1`` oversubscribe the machine (two ISPH tanks at d/dx = 20 on this 2-core machine:
-#: 1244 s for one that took 180 s under Snakemake, which caps them per job)
+#: ``--threads 1`` oversubscribe the machine (measured on this 2-core machine: an ISPH tank at
+#: d/dx = 20 beside a one-thread WCSPH run, its BLAS threads at 30-50% of a core each, took
+#: 1244 s; in the study, where Snakemake caps the pools per job, the same run took 180 s)
 LIBRARY_THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 
 
