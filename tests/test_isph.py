@@ -1,5 +1,6 @@
 """ISPH: the pressure Poisson system, and the physics of the three foundation scenes."""
 
+import json
 import math
 
 import numpy as np
@@ -270,10 +271,11 @@ def test_dam_break_stable_to_T3(tmp_path):
 
 
 def mechanical_energy_gain(ds):
-    """Largest rise of kinetic plus potential energy over its initial value, as a share of what
-    the dam-break column can release, rho g a H (H - h_end) / 2 with h_end = a H / L."""
-    a, height, length = 0.25, 0.5, 1.25
-    released = 1000.0 * G * a * height * (height - a * height / length) / 2
+    """Rise of kinetic plus potential energy over its initial value, as a share of what the
+    dam-break column can release (``analysis.stability.energy_bound``, tested there)."""
+    from analysis.stability import energy_bound
+
+    released = energy_bound(json.loads(ds.attrs["scene_json"]))
     energy = ds.kinetic_energy.values + ds.potential_energy.values
     return (energy - energy[0]) / released
 
