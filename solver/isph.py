@@ -480,7 +480,12 @@ def assemble_ppe(x, z, volume, kind, surface, surface_pressure, start, index, ke
     stabilised = weight == 1.0  # the pure D G rows
     weight = weight - eps * stabilised
     if consistent_operators:
-        divergence_gradient = (gx, gz) if divergence_l is None else gradient_operator(x, z, volume, kind, start, index, kernel, h, *divergence_l)
+        # only the rows that carry D G use D; where the divergence's L is the gradient's on all of
+        # them (the usual case: wall rows have full supports), D is G's own rows and needs no
+        # assembly of its own
+        rows = weight != 0.0
+        same_l = divergence_l is None or all(np.array_equal(mine[rows], gradients[rows]) for mine, gradients in zip(divergence_l, (lxx, lxz, lzz)))
+        divergence_gradient = (gx, gz) if same_l else gradient_operator(x, z, volume, kind, start, index, kernel, h, *divergence_l)
         dx_op, dz_op = fluid_columns(divergence_gradient, kind)
     else:
         dx_op, dz_op = divergence_operator(x, z, volume, kind, start, index, kernel, h)

@@ -229,11 +229,21 @@ SEMICIRCLE_WINDOW_REGRESSION = (
 )
 
 
+def test_isph_semicircle_completes_with_its_damping_and_surface_force(isph_semicircle):
+    """What the divergence window keeps of the checks below (which are expected failures): the run
+    completes, its force is the surface pressure integral, and b22' lies within 10% of potential
+    flow or Vugts (the tolerance of test_isph_semicircle_force_matches_potential_flow_and_vugts;
+    measured 0.686, -8.2% against potential flow's 0.747)."""
+    r = isph_semicircle
+    assert r.status == "ok"
+    assert r.force_estimate == "surface"
+    assert min(abs(r.b22_error), abs(r.b22_error_experiment)) < 0.10, (r.b22_prime, r.b22_error, r.b22_error_experiment)
+
+
 @pytest.mark.xfail(strict=True, reason=SEMICIRCLE_WINDOW_REGRESSION)
 def test_isph_semicircle_radiates_the_potential_flow_wave(isph_semicircle):
     """ISPH's radiated wave off the semicircle at omega' = 1, measured -2.6% (+0.3% with
     isph.consistent_operators false); 10% as for the rectangle."""
-    assert isph_semicircle.status == "ok"
     assert abs(isph_semicircle.radiated_error) < 0.10
 
 
@@ -247,13 +257,13 @@ def test_isph_semicircle_force_matches_potential_flow_and_vugts(isph_semicircle)
     potential flow, b22' -1.4% against Vugts: ISPH's sway force carries round-off (README, "Two
     estimates of the body force"). Potential flow and the experiment differ by 12% in b22' here,
     so each coefficient must lie within 10% of one of them (the staircase's immersed area alone is
-    1.9% over the circle's at R = 5 dx); phase within 5 deg."""
+    1.9% over the circle's at R = 5 dx); phase within 5 deg. The surface estimate and b22' are
+    checked in test_isph_semicircle_completes_with_its_damping_and_surface_force, which the window
+    still passes; the phase and a22' are what it costs."""
     r = isph_semicircle
-    assert r.force_estimate == "surface"
     assert abs(r.force_phase_error_deg) < 5.0
-    for name in ("a22", "b22"):
-        errors = (r[f"{name}_error"], r[f"{name}_error_experiment"])  # against potential flow, Vugts
-        assert min(abs(e) for e in errors) < 0.10, (name, r[f"{name}_prime"], errors)
+    errors = (r.a22_error, r.a22_error_experiment)  # against potential flow, Vugts
+    assert min(abs(e) for e in errors) < 0.10, ("a22", r.a22_prime, errors)
 
 
 def test_pair_reaction_lags_the_surface_pressure_on_both_sections(isph_sway, isph_semicircle):
