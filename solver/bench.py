@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import subprocess
 import sys
 import time
@@ -18,6 +17,7 @@ import numba
 import numpy as np
 
 from .integrators import make_integrator
+from .library_threads import capped_environment, library_thread_cap
 from .scenes import build_scene, load_config
 
 
@@ -66,15 +66,8 @@ def measure(n_target: int, threads: int, steps: int | None, solver: str = "wcsph
         "seconds_per_step": wall / steps,
         "ppe_fraction": (getattr(integrator, "ppe_seconds", 0.0) - ppe0) / wall,
         # the OpenBLAS / OpenMP pool ISPH's pressure solve ran on (None: every core)
-        "library_threads": _library_thread_cap(),
+        "library_threads": library_thread_cap(),
     }
-
-
-def _library_thread_cap() -> int | None:
-    for name in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS"):
-        if os.environ.get(name, "").strip().isdigit():
-            return int(os.environ[name])
-    return None
 
 
 def _print(row: dict, as_json: bool) -> None:
@@ -89,7 +82,7 @@ def _print(row: dict, as_json: bool) -> None:
               f"{row['particle_evaluations_per_s'] / 1e6:6.3f} M evaluations/s{extra}", flush=True)
 
 
-def main_per_thread_count(args, library_variables) -> int:
+def main_per_thread_count(args) -> int:
     """Each thread count in a child ``python -m solver bench --threads N --json`` whose library
     pools are capped at N where the environment sets none; its lines are passed on as they come."""
     threads = args.threads or sorted({1, numba.config.NUMBA_NUM_THREADS})
@@ -98,10 +91,7 @@ def main_per_thread_count(args, library_variables) -> int:
                    "--sizes", *map(str, args.sizes), "--solvers", *args.solvers]
         if args.steps is not None:
             command += ["--steps", str(args.steps)]
-        env = dict(os.environ)
-        for name in library_variables:
-            env.setdefault(name, str(th))
-        with subprocess.Popen(command, env=env, stdout=subprocess.PIPE, text=True) as child:
+        with subprocess.Popen(command, env=capped_environment(th), stdout=subprocess.PIPE, text=True) as child:
             for line in child.stdout:
                 _print(json.loads(line), args.json)
         if child.returncode != 0:

@@ -8,11 +8,12 @@ status "interrupted").
 from __future__ import annotations
 
 import argparse
-import os
 import signal
 import sys
 import threading
 from pathlib import Path
+
+from .library_threads import cap_library_threads
 
 #: the names of solver.bench.VARIANTS (not imported here: that would load numba for --help)
 BENCH_VARIANTS = ("wcsph", "wcsph_corrected", "isph")
@@ -20,24 +21,6 @@ BENCH_VARIANTS = ("wcsph", "wcsph_corrected", "isph")
 EXIT_BAD_INPUT = 2
 EXIT_FAILED_RUN = 3
 EXIT_INTERRUPTED = 130
-
-
-#: thread pools of the libraries under numpy and scipy (OpenBLAS, MKL, OpenMP): ISPH's pressure
-#: solve calls them. Uncapped, each run's pool takes every core, and runs side by side with
-#: ``--threads 1`` oversubscribe the machine (measured on this 2-core machine: an ISPH tank at
-#: d/dx = 20 beside a one-thread WCSPH run, its BLAS threads at 30-50% of a core each, took
-#: 1244 s; in the study, where Snakemake caps the pools per job, the same run took 180 s)
-LIBRARY_THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
-
-
-def cap_library_threads(threads: int) -> None:
-    """Cap those pools at ``threads``, where the environment does not already set them. They
-    read the environment when numpy is first imported, so this only acts before that (the
-    command line; not a caller that has imported numpy)."""
-    if "numpy" in sys.modules:
-        return
-    for name in LIBRARY_THREAD_VARIABLES:
-        os.environ.setdefault(name, str(threads))
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -194,7 +177,7 @@ def _cmd_bench(args) -> int:
         return bench_main(args)
     from .bench import main_per_thread_count
 
-    return main_per_thread_count(args, LIBRARY_THREAD_VARIABLES)
+    return main_per_thread_count(args)
 
 
 def main(argv=None) -> int:

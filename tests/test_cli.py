@@ -2,6 +2,7 @@ import subprocess
 import sys
 
 from solver.cli import main
+from solver.library_threads import LIBRARY_THREAD_VARIABLES
 from solver.scenes import SCENES
 
 
@@ -31,13 +32,13 @@ def test_threads_cap_the_numerical_libraries_pools_unless_the_environment_sets_t
 
     probe = (
         "import os, sys\n"
-        "from solver.cli import cap_library_threads, LIBRARY_THREAD_VARIABLES\n"
+        "from solver.library_threads import cap_library_threads, LIBRARY_THREAD_VARIABLES\n"
         "if sys.argv[1] == 'loaded':\n"
         "    import numpy\n"
         "cap_library_threads(1)\n"
         "print(' '.join(os.environ.get(n, '-') for n in LIBRARY_THREAD_VARIABLES))\n"
     )
-    env = {k: v for k, v in os.environ.items() if k not in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")}
+    env = {k: v for k, v in os.environ.items() if k not in LIBRARY_THREAD_VARIABLES}
 
     def pools(mode, **extra):
         done = subprocess.run([sys.executable, "-c", probe, mode], env={**env, **extra}, capture_output=True, text=True, check=True)
@@ -58,7 +59,7 @@ def test_bench_measures_each_thread_count_on_library_pools_of_that_size():
     import numba
 
     counts = sorted({1, numba.config.NUMBA_NUM_THREADS})  # (1, 2) on the 2-core machine and CI
-    env = {k: v for k, v in os.environ.items() if k not in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")}
+    env = {k: v for k, v in os.environ.items() if k not in LIBRARY_THREAD_VARIABLES}
     done = subprocess.run([sys.executable, "-m", "solver", "bench", "--json", "--sizes", "1500", "--steps", "2",
                            "--threads", *map(str, counts), "--solvers", "wcsph"], env=env, capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr[-2000:]
