@@ -142,8 +142,15 @@ def stability_row(path, keys: dict[str, str]) -> dict:
         if work is not None and np.nanmax(work) > 0:
             work_max = float(np.nanmax(work))
             excess = float(np.nanmax(ds.kinetic_energy.values - work)) / work_max
+            if "potential_energy" in ds:
+                # the mechanical energy can exceed W only by what the solver makes: reported, not
+                # judged (ISPH's small sway makes a share of W in its projection step and stays healthy)
+                mechanical = ds.kinetic_energy.values + ds.potential_energy.values - ds.potential_energy.values[0]
+                mechanical_excess = float(np.nanmax(mechanical - work)) / work_max
+            else:
+                mechanical_excess = float("nan")
         else:
-            work_max = excess = float("nan")
+            work_max = excess = mechanical_excess = float("nan")
         row = dict(
             case=case, parameter=parameter, value=float(value), solver=solver, run=path.stem,
             status=status, completed=status == "ok",
@@ -153,7 +160,7 @@ def stability_row(path, keys: dict[str, str]) -> dict:
             n_particles=int(attrs["n_particles"]),
             kinetic_energy_max=ke_max, kinetic_energy_bound=bound, kinetic_energy_over_bound=ke_max / bound,
             energy_gain_over_bound=gain,
-            work_on_fluid_max=work_max, kinetic_energy_excess_over_work=excess,
+            work_on_fluid_max=work_max, kinetic_energy_excess_over_work=excess, mechanical_energy_excess_over_work=mechanical_excess,
             density_deviation_max=float(np.nanmax(ds.density_deviation_max.values)) if "density_deviation_max" in ds and t.size else float("nan"),
             ppe_iterations_max=float(np.nanmax(ds.ppe_iterations.values)) if "ppe_iterations" in ds and t.size else float("nan"),
             ppe_fallbacks=float(ds.ppe_fallbacks.values[-1]) if "ppe_fallbacks" in ds and t.size else float("nan"),

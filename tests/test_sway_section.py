@@ -387,6 +387,42 @@ def test_the_stability_table_bounds_a_sway_run_s_kinetic_energy_by_the_body_s_wo
     assert row.kinetic_energy_excess_over_work > stability.WORK_TOLERANCE
 
 
+def test_the_stability_table_reports_the_mechanical_energy_made_beyond_the_body_s_work(isph_sway, tmp_path):
+    """The column mechanical_energy_excess_over_work is max(KE + PE - PE(0) - W) over the largest
+    W; reported, not judged. Its definition on this run's file with the potential energy set so
+    that the mechanical energy runs 0.3 of the largest W ahead of the work from t = 3 s; and on the
+    run itself, whose projection step makes energy beyond W (README "Stiff and extreme cases":
+    measured 0.28 of W at CFL 0.1 by a budget of the sub-steps), the column is positive while the
+    kinetic-energy verdict counts the run stable."""
+    import shutil
+
+    import xarray as xr
+
+    from analysis import stability
+
+    settings = {"cases": {"sway_amplitude": {"scene": "sway_section", "solvers": ["isph"], "sweep": {"motion.amplitude": [0.01]}}}}
+    healthy = tmp_path / "sway_amplitude_isph_0.01.nc"
+    shutil.copy(isph_sway.path, healthy)
+    row = stability.stability_table([healthy], settings).iloc[0]
+    assert row.stable and row.mechanical_energy_excess_over_work > 0.0
+
+    ds = xr.load_dataset(healthy)
+    work = stability.work_on_fluid(ds)
+    t, kinetic, potential = ds.time.values, ds.kinetic_energy.values, ds.potential_energy.values
+    ahead = 0.3 * work.max()
+    shifted = np.where(t >= 3.0, potential[0] + work + ahead - kinetic, potential)
+    ds["potential_energy"] = (ds.potential_energy.dims, shifted, ds.potential_energy.attrs)
+    made = tmp_path / "made" / healthy.name
+    made.parent.mkdir()
+    ds.to_netcdf(made)
+    row = stability.stability_table([made], settings).iloc[0]
+    mechanical = kinetic + shifted - shifted[0] - work
+    assert mechanical[t >= 3.0] == pytest.approx(ahead, rel=1e-9)
+    expected = max(0.3, float(mechanical[t < 3.0].max()) / work.max())
+    assert row.mechanical_energy_excess_over_work == pytest.approx(expected, rel=1e-9)
+    assert row.stable  # reported, not judged
+
+
 @pytest.mark.slow
 def test_isph_large_sway_without_tension_stays_below_the_body_s_work(tmp_path):
     """The stability grid's sway_no_tension case at a/T = 0.5 (omega' = 1, T/dx = 5, 6 s: 230 s
