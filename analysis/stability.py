@@ -24,8 +24,12 @@ How near a completed run came, where the scene gives a measure:
   has a bound too: the work W(t) = -integral F dX the body has done on the fluid up to t. The
   fluid starts at rest in its lowest state, so its kinetic energy can never exceed W (the damping
   layers and viscosity only take energy away); a run whose kinetic energy exceeds W by more than
-  ``WORK_TOLERANCE`` of the largest W is not counted stable. The wave tank's paddle records no
-  force, and its runs report neither.
+  ``WORK_TOLERANCE`` of the largest W is not counted stable. Reported, not judged: the largest
+  excess of the mechanical energy over W (``mechanical_energy_excess_over_work``), and the same
+  less what the damping layers, shifting and collision control did to it (the run's
+  solver.energy_budget series): what the integration itself made beyond W
+  (``integration_energy_excess_over_work``), both as shares of the largest W. The wave tank's
+  paddle records no force, and its runs report none of these.
 """
 
 from __future__ import annotations
@@ -37,6 +41,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import xarray as xr
+
+from solver.energy_budget import TERMS as BUDGET_TERMS
 
 from .outputs import write_csv
 
@@ -147,10 +153,14 @@ def stability_row(path, keys: dict[str, str]) -> dict:
                 # judged (ISPH's small sway makes a share of W in its projection step and stays healthy)
                 mechanical = ds.kinetic_energy.values + ds.potential_energy.values - ds.potential_energy.values[0]
                 mechanical_excess = float(np.nanmax(mechanical - work)) / work_max
+                # less what the damping layers, shifting and collision control did (solver.energy_budget):
+                # what the integration itself made, which the layers' losses otherwise hide
+                budget = sum((ds[name].values for name in BUDGET_TERMS if name in ds), np.zeros_like(work))
+                integration_excess = float(np.nanmax(mechanical - work - budget)) / work_max
             else:
-                mechanical_excess = float("nan")
+                mechanical_excess = integration_excess = float("nan")
         else:
-            work_max = excess = mechanical_excess = float("nan")
+            work_max = excess = mechanical_excess = integration_excess = float("nan")
         row = dict(
             case=case, parameter=parameter, value=float(value), solver=solver, run=path.stem,
             status=status, completed=status == "ok",
@@ -160,7 +170,7 @@ def stability_row(path, keys: dict[str, str]) -> dict:
             n_particles=int(attrs["n_particles"]),
             kinetic_energy_max=ke_max, kinetic_energy_bound=bound, kinetic_energy_over_bound=ke_max / bound,
             energy_gain_over_bound=gain,
-            work_on_fluid_max=work_max, kinetic_energy_excess_over_work=excess, mechanical_energy_excess_over_work=mechanical_excess,
+            work_on_fluid_max=work_max, kinetic_energy_excess_over_work=excess, mechanical_energy_excess_over_work=mechanical_excess, integration_energy_excess_over_work=integration_excess,
             density_deviation_max=float(np.nanmax(ds.density_deviation_max.values)) if "density_deviation_max" in ds and t.size else float("nan"),
             ppe_iterations_max=float(np.nanmax(ds.ppe_iterations.values)) if "ppe_iterations" in ds and t.size else float("nan"),
             ppe_fallbacks=float(ds.ppe_fallbacks.values[-1]) if "ppe_fallbacks" in ds and t.size else float("nan"),

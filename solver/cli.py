@@ -106,11 +106,13 @@ def _cmd_run(args) -> int:
     from .output import RunWriter
     from .timeloop import Progress, force_series, run
 
+    from .energy_budget import budget_series
     from .integrators import INTEGRATORS
 
     integrator_class = INTEGRATORS[cfg.solver]
     series = {name: (d.long_name, d.units) for name, d in scene.diagnostics.items()}
     series.update(integrator_class.series)
+    series.update(budget_series(scene))
     series.update(force_series(scene))
     show = sys.stderr.isatty() if args.progress is None else args.progress
     command = " ".join(["python -m solver", *sys.argv[1:]])

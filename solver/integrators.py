@@ -13,6 +13,7 @@ import pyamg
 from scipy.sparse import linalg as splinalg
 
 from . import isph, wcsph
+from .energy_budget import EnergyBudget, fluid_kinetic_energy, shift_potential_energy
 from .errors import HealthError
 from .kernels import kernel_id
 from .motion import apply_motions, set_accelerations, set_velocities
@@ -59,7 +60,7 @@ class WcsphIntegrator:
         """``series`` at the current state (computed at the sample, so a resumed run reads the same)."""
         p = self.particles
         rho = p.rho[p.kind == FLUID]
-        return {"density_deviation_max": float(np.abs(rho / self.rho0 - 1.0).max()) if rho.size else 0.0}
+        return {"density_deviation_max": float(np.abs(rho / self.rho0 - 1.0).max()) if rho.size else 0.0, **self.budget.totals}
 
     def __init__(self, scene, boundary_forces: bool = False):
         cfg = scene.config
@@ -102,6 +103,7 @@ class WcsphIntegrator:
         if self.shifting:
             self.shift_x, self.shift_z = np.zeros(n), np.zeros(n)
         self._half_move = 0.0
+        self.budget = EnergyBudget(scene)
 
     def _rates(self, t: float):
         p = self.particles
@@ -153,23 +155,27 @@ class WcsphIntegrator:
         if self.motions:
             apply_motions(p, self.motions, t + dt)
         if self.damping is not None:
+            before = fluid_kinetic_energy(p)
             self.damping.apply(p, dt)
+            self.budget.add("energy_damping_layers", fluid_kinetic_energy(p) - before)
         if self.shifting:
             self._shift(dt)
         return dt
 
     def checkpoint_state(self) -> dict:
-        return {**{f"nl_{k}": v for k, v in self.neighbours.state().items()}, "half_move": self._half_move}
+        return {**{f"nl_{k}": v for k, v in self.neighbours.state().items()}, "half_move": self._half_move, **self.budget.state()}
 
     def restore_state(self, state: dict) -> None:
         self.neighbours.restore({k.removeprefix("nl_"): v for k, v in state.items() if k.startswith("nl_")})
         self._half_move = float(state["half_move"])
+        self.budget.restore(state)
 
     def _shift(self, dt):
         p, nl = self.particles, self.neighbours
         surface, nx, nz = arc_free_surface(p.x, p.z, p.kind, nl.start, nl.index, self.h)
         shifting_displacements(p.x, p.z, p.u, p.w, p.mass / p.rho, p.kind, surface, nx, nz, nl.start, nl.index, self.kernel, self.h, self.scene.dx, self.shifting, dt, self.max_shift, self.shift_x, self.shift_z)
         apply_shift(p.x, p.z, self.shift_x, self.shift_z)
+        self.budget.add("energy_shifting", shift_potential_energy(p, self.shift_z, self.g))
 
 
 AMG_MAX_AGE = 50  # steps one AMG preconditioner serves at most
@@ -224,6 +230,7 @@ class IsphIntegrator:
         self._amg_pid = None  # particle identities in the order the AMG hierarchy was built for
         self._amg_age = 0
         self._amg_iterations = None
+        self.budget = EnergyBudget(scene)
 
     def force_pressure(self) -> np.ndarray:
         return self.particles.p
@@ -379,15 +386,20 @@ class IsphIntegrator:
         self.ppe_seconds += time.perf_counter() - t0
         isph.correct_velocity(p.x, p.z, p.p, volume, p.kind, nl.start, nl.index, self.kernel, self.h, self.rho0, dt, self.lxx, self.lxz, self.lzz, self.us, self.ws, p.u, p.w, self.ax, self.az, self.u_old, self.w_old)
         if self.opts.collision_control:
+            before = fluid_kinetic_energy(p)
             isph.collision_control(p.x, p.z, p.u, p.w, p.mass, p.kind, nl.start, nl.index, self.opts.collision_distance * self.dx, self.opts.restitution, self.du, self.dw)
+            self.budget.add("energy_collision_control", fluid_kinetic_energy(p) - before)
         isph.advect(p.x, p.z, p.u, p.w, p.kind, dt)
         if self.motions:
             apply_motions(p, self.motions, t + dt)
         if self.damping is not None:
+            before = fluid_kinetic_energy(p)
             self.damping.apply(p, dt)
+            self.budget.add("energy_damping_layers", fluid_kinetic_energy(p) - before)
         if self.opts.shifting:
             shifting_displacements(p.x, p.z, p.u, p.w, volume, p.kind, self.surface, self.normal_x, self.normal_z, nl.start, nl.index, self.kernel, self.h, self.dx, self.shift_coefficient, dt, self.max_shift, self.shift_x, self.shift_z)
             apply_shift(p.x, p.z, self.shift_x, self.shift_z)
+            self.budget.add("energy_shifting", shift_potential_energy(p, self.shift_z, self.g))
         # the next step's move, predicted from this one's with a 50% margin; counting every shift
         # at its cap (0.1 dx) rebuilt the list, and the AMG hierarchy with it, almost every step
         # once waves arrived (953 rebuilds in 1318 steps, measured on a coarse kd = 0.6 tank)
@@ -406,7 +418,7 @@ class IsphIntegrator:
 
     def sampled_series(self) -> dict[str, float]:
         """``series`` as of the last pressure solve and free-surface detection."""
-        return {name: float(self.stats[name]) for name in self.series}
+        return {**{name: float(self.stats[name]) for name in self.series}, **self.budget.totals}
 
     def checkpoint_state(self) -> dict:
         return {
@@ -414,6 +426,7 @@ class IsphIntegrator:
             "last_move": self._last_move, "ax": self.ax, "az": self.az,
             "rho_reference": np.nan if self.rho_reference is None else self.rho_reference,
             "ppe_fallbacks": self.stats["ppe_fallbacks"],
+            **self.budget.state(),
         }
 
     def restore_state(self, state: dict) -> None:
@@ -423,6 +436,7 @@ class IsphIntegrator:
         ref = float(state["rho_reference"])
         self.rho_reference = None if np.isnan(ref) else ref
         self.stats["ppe_fallbacks"] = int(state["ppe_fallbacks"])
+        self.budget.restore(state)
 
 
 INTEGRATORS = {"wcsph": WcsphIntegrator, "isph": IsphIntegrator}

@@ -193,7 +193,8 @@ def test_any_override_builds_or_fails_with_one_line(key, value):
 
 @pytest.mark.parametrize("scene, extra", [
     ("still_water", []),
-    # a moving paddle and a damping layer: their state is the time alone, nothing to checkpoint
+    # a moving paddle and a damping layer: their state is the time alone, but the energy the layer
+    # has taken (solver.energy_budget) is a running sum the checkpoint must carry
     ("wave_tank", ["--set", "resolution.dx=0.05", "--set", "stations.gauges_wavelengths=[0.5]"]),
 ])
 def test_killed_and_resumed_run_equals_uninterrupted(tmp_path, scene, extra):

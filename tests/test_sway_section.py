@@ -389,7 +389,8 @@ def test_the_stability_table_bounds_a_sway_run_s_kinetic_energy_by_the_body_s_wo
 
 def test_the_stability_table_reports_the_mechanical_energy_made_beyond_the_body_s_work(isph_sway, tmp_path):
     """The column mechanical_energy_excess_over_work is max(KE + PE - PE(0) - W) over the largest
-    W; reported, not judged. Its definition on this run's file with the potential energy set so
+    W, integration_energy_excess_over_work the same less the energy budget's terms (what the
+    integration itself made); reported, not judged. Its definition on this run's file with the potential energy set so
     that the mechanical energy runs 0.3 of the largest W ahead of the work from t = 3 s; and on the
     run itself, whose projection step makes energy beyond W (README "Stiff and extreme cases":
     measured 0.28 of W at CFL 0.1 by a budget of the sub-steps), the column is positive while the
@@ -420,6 +421,11 @@ def test_the_stability_table_reports_the_mechanical_energy_made_beyond_the_body_
     assert mechanical[t >= 3.0] == pytest.approx(ahead, rel=1e-9)
     expected = max(0.3, float(mechanical[t < 3.0].max()) / work.max())
     assert row.mechanical_energy_excess_over_work == pytest.approx(expected, rel=1e-9)
+    # less the damping layers', shifting's and collision control's sums: the layers took energy,
+    # so what the integration made beyond W is more than the mechanical energy's excess
+    budget = sum(ds[name].values for name in ("energy_damping_layers", "energy_shifting", "energy_collision_control"))
+    assert row.integration_energy_excess_over_work == pytest.approx(float((mechanical - budget).max()) / work.max(), rel=1e-9)
+    assert row.integration_energy_excess_over_work > row.mechanical_energy_excess_over_work
     assert row.stable  # reported, not judged
 
 
@@ -468,3 +474,32 @@ def test_isph_semicircle_at_twice_the_resolution_radiates_and_matches_potential_
     assert min(abs(r.a22_error), abs(r.a22_error_experiment)) < 0.10
     assert abs(r.force_phase_error_deg) < 5.0
     assert abs(r.b22_error) < 0.10
+
+
+def test_the_energy_budget_records_what_the_damping_layers_and_collision_control_take(isph_sway, wcsph_sway):
+    """solver.energy_budget on the coarse sway: the damping layers only take kinetic energy (a
+    factor in (0, 1] on velocities), so their running sum never rises; collision control, an
+    inelastic exchange of approaching pairs, takes it on the whole, but a collision with the moving
+    section's dummies can give energy, and so can a particle's simultaneous collisions summed
+    (measured: the sample intervals where it gained add up to 2.0% of its net loss, 1.8% at CFL
+    0.1 on the stability grid's scene; the bound is 10%). The layers take a good part of the
+    work W the section did, never all of it: by 4.6 s, the radiated front having crossed the
+    0.63 m gap at the group velocity 0.50 m/s after the two-period ramp, measured 0.54 of W (ISPH)
+    and 0.34 (WCSPH), and 0.65-0.73 of W by 6 s on the stability grid's ISPH scene; 0.2 W guards
+    a layer that takes nothing. A scene records only the terms it runs: WCSPH by default shifts
+    nothing and has no collision control."""
+    import xarray as xr
+
+    from analysis import stability
+
+    for row, terms in ((isph_sway, {"energy_damping_layers", "energy_shifting", "energy_collision_control"}), (wcsph_sway, {"energy_damping_layers"})):
+        ds = xr.load_dataset(row.path)
+        assert {name for name in ds.data_vars if name.startswith("energy_")} == terms
+        damping = ds.energy_damping_layers.values
+        assert damping[0] == 0.0 and np.all(np.diff(damping) <= 1e-12)
+        work = stability.work_on_fluid(ds)
+        assert 0.2 * work[-1] < -damping[-1] < work[-1]
+        if "energy_collision_control" in terms:
+            collision = ds.energy_collision_control.values
+            gains = np.diff(collision)[np.diff(collision) > 0].sum()
+            assert collision[-1] < 0.0 and gains < 0.1 * -collision[-1]
