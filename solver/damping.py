@@ -19,15 +19,19 @@ from .particles import FLUID
 
 
 @numba.njit(cache=True, parallel=True)
-def damp_velocities(x, u, w, kind, x_start, length, max_rate, dt, side):
+def damp_velocities(x, u, w, mass, kind, x_start, length, max_rate, dt, side):
+    """Damps in place; returns the change of the fluid's kinetic energy (<= 0)."""
+    change = 0.0
     for i in numba.prange(x.shape[0]):
         into = side * (x[i] - x_start)
         if kind[i] != FLUID or into <= 0.0:
             continue
         xi = min(into / length, 1.0)
         factor = math.exp(-max_rate * xi * xi * dt)
+        change += 0.5 * mass[i] * (factor * factor - 1.0) * (u[i] * u[i] + w[i] * w[i])
         u[i] *= factor
         w[i] *= factor
+    return change
 
 
 @dataclass(frozen=True)
@@ -37,8 +41,9 @@ class DampingLayer:
     max_rate: float  # 1/s
     side: int = 1  # +1: the layer lies at x > x_start (far end); -1: at x < x_start (near end)
 
-    def apply(self, particles, dt: float) -> None:
-        damp_velocities(particles.x, particles.u, particles.w, particles.kind, self.x_start, self.length, self.max_rate, dt, float(self.side))
+    def apply(self, particles, dt: float) -> float:
+        """Damps the fluid's velocities over dt; returns the kinetic energy change (J/m, <= 0)."""
+        return damp_velocities(particles.x, particles.u, particles.w, particles.mass, particles.kind, self.x_start, self.length, self.max_rate, dt, float(self.side))
 
 
 @dataclass(frozen=True)
@@ -47,6 +52,5 @@ class DampingLayers:
 
     layers: tuple[DampingLayer, ...]
 
-    def apply(self, particles, dt: float) -> None:
-        for layer in self.layers:
-            layer.apply(particles, dt)
+    def apply(self, particles, dt: float) -> float:
+        return sum(layer.apply(particles, dt) for layer in self.layers)

@@ -155,9 +155,7 @@ class WcsphIntegrator:
         if self.motions:
             apply_motions(p, self.motions, t + dt)
         if self.damping is not None:
-            before = fluid_kinetic_energy(p)
-            self.damping.apply(p, dt)
-            self.budget.add("energy_damping_layers", fluid_kinetic_energy(p) - before)
+            self.budget.add("energy_damping_layers", self.damping.apply(p, dt))
         if self.shifting:
             self._shift(dt)
         return dt
@@ -393,9 +391,7 @@ class IsphIntegrator:
         if self.motions:
             apply_motions(p, self.motions, t + dt)
         if self.damping is not None:
-            before = fluid_kinetic_energy(p)
-            self.damping.apply(p, dt)
-            self.budget.add("energy_damping_layers", fluid_kinetic_energy(p) - before)
+            self.budget.add("energy_damping_layers", self.damping.apply(p, dt))
         if self.opts.shifting:
             shifting_displacements(p.x, p.z, p.u, p.w, volume, p.kind, self.surface, self.normal_x, self.normal_z, nl.start, nl.index, self.kernel, self.h, self.dx, self.shift_coefficient, dt, self.max_shift, self.shift_x, self.shift_z)
             apply_shift(p.x, p.z, self.shift_x, self.shift_z)

@@ -89,23 +89,26 @@ def test_damping_factor_ramps_quadratically_from_zero():
     x = np.array([0.5, 1.0, 1.5, 2.0, 3.0])
     u, w = np.ones(5), -np.ones(5)
     kind = np.array([FLUID, FLUID, FLUID, FLUID, BOUNDARY], dtype=np.int8)
-    damp_velocities(x, u, w, kind, 1.0, 1.0, 2.0, 0.1, 1.0)
+    mass = np.array([1.0, 2.0, 3.0, 4.0, 5.0])
+    taken = damp_velocities(x, u, w, mass, kind, 1.0, 1.0, 2.0, 0.1, 1.0)
     expected = np.exp(-2.0 * np.array([0.0, 0.0, 0.25, 1.0]) * 0.1)
     np.testing.assert_allclose(u[:4], expected, rtol=1e-14)
     np.testing.assert_allclose(w[:4], -expected, rtol=1e-14)
     assert u[4] == 1.0  # boundary particles keep the velocity their motion gives them
+    # the kinetic energy it returns is the fluid's change: 0.5 m (f^2 - 1) |u|^2, |u|^2 = 2 at the start
+    assert taken == pytest.approx(np.sum(0.5 * mass[:4] * (expected**2 - 1.0) * 2.0), rel=1e-13)
 
 
 def test_near_end_layer_mirrors_the_far_end_one():
     x = np.array([-0.5, -1.0, -1.5, -2.0])
     u, w = np.ones(4), np.ones(4)
-    damp_velocities(x, u, w, np.zeros(4, dtype=np.int8), -1.0, 1.0, 2.0, 0.1, -1.0)
+    damp_velocities(x, u, w, np.ones(4), np.zeros(4, dtype=np.int8), -1.0, 1.0, 2.0, 0.1, -1.0)
     np.testing.assert_allclose(u, np.exp(-2.0 * np.array([0.0, 0.0, 0.25, 1.0]) * 0.1), rtol=1e-14)
 
 
 def test_damping_factor_stays_in_zero_one_for_any_step():
     x, u, w = np.array([5.0]), np.array([1.0]), np.array([1.0])
-    damp_velocities(x, u, w, np.zeros(1, dtype=np.int8), 0.0, 1.0, 1e3, 10.0, 1.0)
+    damp_velocities(x, u, w, np.ones(1), np.zeros(1, dtype=np.int8), 0.0, 1.0, 1e3, 10.0, 1.0)
     assert 0.0 <= u[0] <= 1.0
 
 
