@@ -45,11 +45,11 @@ COLUMNS = {
 
 
 def _mechanical_energy(particles, gravity: float) -> float:
+    from solver.energy_budget import fluid_kinetic_energy
     from solver.particles import FLUID
 
     fluid = particles.kind == FLUID
-    m = particles.mass[fluid]
-    return 0.5 * float(np.sum(m * (particles.u[fluid] ** 2 + particles.w[fluid] ** 2))) + gravity * float(np.sum(m * particles.z[fluid]))
+    return fluid_kinetic_energy(particles) + gravity * float(np.sum(particles.mass[fluid] * particles.z[fluid]))
 
 
 def _driven_body(scene):
