@@ -45,11 +45,9 @@ COLUMNS = {
 
 
 def _mechanical_energy(particles, gravity: float) -> float:
-    from solver.energy_budget import fluid_kinetic_energy
-    from solver.particles import FLUID
+    from solver.energy_budget import fluid_kinetic_energy, fluid_potential_energy
 
-    fluid = particles.kind == FLUID
-    return fluid_kinetic_energy(particles) + gravity * float(np.sum(particles.mass[fluid] * particles.z[fluid]))
+    return fluid_kinetic_energy(particles) + fluid_potential_energy(particles, gravity)
 
 
 def _driven_body(scene):
@@ -70,7 +68,7 @@ def step_energy_record(scene, t_end: float | None = None) -> pd.DataFrame:
     """Run ``scene`` (built, at its initial state) to ``t_end`` (default: its end time) and return
     one row per step. The scene's particles are left at the final state."""
     from solver.integrators import make_integrator
-    from solver.timeloop import Sampler, check_health
+    from solver.timeloop import Sampler, check_health, next_time_on_grid
 
     cfg = scene.config
     t_end = cfg.time.end if t_end is None else t_end
@@ -87,7 +85,7 @@ def step_energy_record(scene, t_end: float | None = None) -> pd.DataFrame:
         if body is None:
             return 0.0, 0.0
         name, path = body
-        return sampler.values(p, t)[-1][name], path.displacement(t)[0]
+        return sampler.body_forces(p, t)[name], path.displacement(t)[0]
 
     force, x_body = force_and_displacement(0.0)
     energy = _mechanical_energy(p, g)
@@ -95,7 +93,7 @@ def step_energy_record(scene, t_end: float | None = None) -> pd.DataFrame:
     rows = []
     t = 0.0
     while t < t_end - 1e-12:
-        next_sample = interval * (math.floor(t / interval + 1e-9) + 1)
+        next_sample = next_time_on_grid(t, interval)
         budget_before = sum(integrator.budget.totals.values())
         dt = integrator.step(t, min(t_end, next_sample))
         t += dt

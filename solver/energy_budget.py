@@ -47,6 +47,13 @@ def fluid_kinetic_energy(particles) -> float:
     return 0.5 * float(np.sum(p.mass[fluid] * (p.u[fluid] ** 2 + p.w[fluid] ** 2)))
 
 
+def fluid_potential_energy(particles, gravity: float) -> float:
+    """Gravitational potential energy of the fluid relative to z = 0."""
+    p = particles
+    fluid = p.kind == FLUID
+    return gravity * float(np.sum(p.mass[fluid] * p.z[fluid]))
+
+
 def shift_potential_energy(particles, shift_z, gravity: float) -> float:
     """Potential energy a shift adds (non-fluid shifts are zero)."""
     return gravity * float(np.dot(particles.mass, shift_z))

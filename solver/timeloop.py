@@ -9,6 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .energy_budget import fluid_kinetic_energy, fluid_potential_energy
 from .errors import HealthError
 from .body_force import group_force_x, surface_force
 from .integrators import INTEGRATORS, make_integrator
@@ -115,25 +116,38 @@ class Sampler:
         elevation = gauge_elevations(pr.gauge_x, self.z_low, top, 0.25 * self.scene.dx, *args, *grid)
         pressure = interpolate(pr.pressure_x, pr.pressure_z, *args, p.p[None, :], *grid, self.linear_probes)[0]
         uw = interpolate(pr.velocity_x, pr.velocity_z, *args, np.vstack((p.u, p.w)), *grid, self.linear_probes)
-        fluid = p.kind == FLUID
-        ke = 0.5 * float(np.sum(p.mass[fluid] * (p.u[fluid] ** 2 + p.w[fluid] ** 2)))
-        pe = self.scene.gravity * float(np.sum(p.mass[fluid] * p.z[fluid]))
+        ke = fluid_kinetic_energy(p)
+        pe = fluid_potential_energy(p, self.scene.gravity)
         series = {name: d.compute(p) for name, d in self.scene.diagnostics.items()}
         series.update(self.integrator.sampled_series())
-        if self.scene.force_groups:
-            pair_pressure = self.integrator.force_pressure()
-            for body, group in self.scene.force_groups.items():
-                forces = {"pair": group_force_x(p, group, pair_pressure, self.nl.start, self.nl.index, self.kernel, self.h, self.force_moment)}
-                surface = self.scene.force_surfaces.get(body)
-                if surface is not None:
-                    path = self.paths.get(surface.group)
-                    moved = path.displacement(t) if path is not None else (0.0, 0.0)
-                    accelerating = path.acceleration(t) if path is not None else (0.0, 0.0)
-                    forces["surface"] = surface_force(surface, moved, accelerating, p, self.scene.rho0, self.scene.gravity, (self.nl.cell_start, xmin, zmin, ncx, ncz, self.nl.radius), self.h)[0]
-                    for estimate, value in forces.items():
-                        series[force_series_name(body, estimate)] = value
-                series[force_series_name(body)] = forces[primary_force_estimate(self.scene, body)]
+        series.update(self.body_forces(p, t))
         return ke, pe, elevation, pressure, uw[0], uw[1], series
+
+    def body_forces(self, p: ParticleSet, t: float) -> dict[str, float]:
+        """The recorded bodies' horizontal forces (``force_series``); empty for a scene without one."""
+        series = {}
+        if not self.scene.force_groups:
+            return series
+        xmin, zmin, ncx, ncz = self.nl.grid
+        pair_pressure = self.integrator.force_pressure()
+        for body, group in self.scene.force_groups.items():
+            forces = {"pair": group_force_x(p, group, pair_pressure, self.nl.start, self.nl.index, self.kernel, self.h, self.force_moment)}
+            surface = self.scene.force_surfaces.get(body)
+            if surface is not None:
+                path = self.paths.get(surface.group)
+                moved = path.displacement(t) if path is not None else (0.0, 0.0)
+                accelerating = path.acceleration(t) if path is not None else (0.0, 0.0)
+                forces["surface"] = surface_force(surface, moved, accelerating, p, self.scene.rho0, self.scene.gravity, (self.nl.cell_start, xmin, zmin, ncx, ncz, self.nl.radius), self.h)[0]
+                for estimate, value in forces.items():
+                    series[force_series_name(body, estimate)] = value
+            series[force_series_name(body)] = forces[primary_force_estimate(self.scene, body)]
+        return series
+
+
+def next_time_on_grid(t: float, interval: float) -> float:
+    """The first multiple of ``interval`` after ``t`` (a time within 1e-9 intervals below a
+    multiple counts as on it, so rounding never repeats a sample)."""
+    return interval * (math.floor(t / interval + 1e-9) + 1)
 
 
 #: fluid densities outside [DENSITY_BOUNDS] x rho0 mean a blown-up WCSPH run (a healthy one
@@ -210,7 +224,7 @@ def run(scene, writer, progress: Progress | None = None, checkpoint_every: float
         dt_first = float(resume["loop_dt_first"]) if np.isfinite(resume["loop_dt_first"]) else None
         next_sample, next_snapshot = float(resume["loop_next_sample"]), float(resume["loop_next_snapshot"])
     p = scene.particles
-    next_checkpoint = (math.floor(t / checkpoint_every + 1e-9) + 1) * checkpoint_every if checkpoint_every else math.inf
+    next_checkpoint = next_time_on_grid(t, checkpoint_every) if checkpoint_every else math.inf
     sampler = Sampler(scene, integrator)
     if progress is not None:
         progress.start()
@@ -220,16 +234,16 @@ def run(scene, writer, progress: Progress | None = None, checkpoint_every: float
             if t >= next_sample - 1e-12 or t >= t_end - 1e-12:
                 check_health(p, scene.bounds, t, scene.rho0)
                 writer.sample(t, steps, dt, *sampler.values(p, t))
-                next_sample = interval * (math.floor(t / interval + 1e-9) + 1)
+                next_sample = next_time_on_grid(t, interval)
             if snap_interval is not None and t >= next_snapshot - 1e-12:
                 writer.snapshot(t, p, integrator.snapshot_fields())
-                next_snapshot = snap_interval * (math.floor(t / snap_interval + 1e-9) + 1)
+                next_snapshot = next_time_on_grid(t, snap_interval)
             if t >= t_end - 1e-12:
                 break
             if t >= next_checkpoint - 1e-12:
                 loop = dict(t=t, steps=steps, dt=dt, dt_first=np.nan if dt_first is None else dt_first, next_sample=next_sample, next_snapshot=next_snapshot)
                 checkpoint.save(writer.path, writer, p, integrator, loop, cfg.to_json())
-                next_checkpoint = (math.floor(t / checkpoint_every + 1e-9) + 1) * checkpoint_every
+                next_checkpoint = next_time_on_grid(t, checkpoint_every)
             dt = integrator.step(t, min(t_end, next_sample))
             t += dt
             steps += 1

@@ -253,3 +253,12 @@ def test_health_check_catches_density_out_of_bounds():
     p.x[np.flatnonzero(p.kind == 0)[0]] = 1e3
     with pytest.raises(HealthError, match="escaped"):
         check_health(p, scene.bounds, 0.0, scene.rho0)
+
+
+@pytest.mark.parametrize("t, interval, expected", [(0.0, 0.1, 0.1), (0.3, 0.1, 0.4), (0.29999999999, 0.1, 0.4), (0.2999, 0.1, 0.3), (7.0, 1.0, 8.0)])
+def test_next_time_on_grid_never_repeats_a_sample_time(t, interval, expected):
+    # 0.3 / 0.1 is 2.9999999999999996 in floating point: without the tolerance the loop would
+    # take a second sample at 0.30000000000000004, a step of 4e-17 s later
+    from solver.timeloop import next_time_on_grid
+
+    assert next_time_on_grid(t, interval) == pytest.approx(expected, abs=1e-15)
