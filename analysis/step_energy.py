@@ -15,7 +15,11 @@ the sample times exactly as ``python -m solver run`` splits them) gives one row:
 - ``integration_excess``: the first less the other two, what the time step itself made;
 - ``surface_flag_changes`` (ISPH): fluid particles whose free-surface flag, the pressure solve's
   Dirichlet rows, differs from the previous step's, matched by particle identity; a WCSPH run
-  detects no surface and has no such column.
+  detects no surface and has no such column;
+- ``pressure_work`` and its split (ISPH; ``analysis.pressure_work``): the projection pressure's work
+  on the fluid, the parts of it done on the divergence the solve leaves and on the surface rows,
+  and the summation-by-parts defect (with its still-water hydrostatic part), whose excess over
+  ``work_on_fluid`` is an error of the spatial operators, not of the step.
 
 ``python -m analysis.step_energy SCENE [--set key=value ...] -o RECORD.csv`` writes the record and
 prints the integration's excess at each whole second, its mean per step, and its correlation with
@@ -68,6 +72,7 @@ def step_energy_record(scene, t_end: float | None = None) -> pd.DataFrame:
     """Run ``scene`` (built, at its initial state) to ``t_end`` (default: its end time) and return
     one row per step. The scene's particles are left at the final state."""
     from solver.integrators import make_integrator
+    from solver.particles import FLUID
     from solver.timeloop import Sampler, check_health, next_time_on_grid
 
     cfg = scene.config
@@ -90,6 +95,21 @@ def step_energy_record(scene, t_end: float | None = None) -> pd.DataFrame:
     force, x_body = force_and_displacement(0.0)
     energy = _mechanical_energy(p, g)
     previous_flags = np.zeros(p.n, dtype=np.int8)
+    split = {}
+    if hasattr(integrator, "projection_observer"):
+        from .pressure_work import pressure_work_split
+
+        fluid = p.kind == FLUID
+        reference_level = float(p.z[fluid].max()) + 0.5 * scene.dx  # the still surface: the top cell edge
+
+        def observe(volume, dt, divergence_l):
+            nl = integrator.neighbours
+            split.update(pressure_work_split(
+                p.x, p.z, p.mass, volume, p.kind, integrator.surface, nl.start, nl.index, integrator.kernel, integrator.h,
+                integrator.rho0, g, dt, p.p, integrator.us, integrator.ws, p.u, p.w, integrator.u_old, integrator.w_old,
+                (integrator.lxx, integrator.lxz, integrator.lzz), divergence_l, reference_level))
+
+        integrator.projection_observer = observe
     rows = []
     t = 0.0
     while t < t_end - 1e-12:
@@ -110,6 +130,7 @@ def step_energy_record(scene, t_end: float | None = None) -> pd.DataFrame:
             by_identity[p.pid] = integrator.surface
             row["surface_flag_changes"] = int(np.count_nonzero(by_identity != previous_flags))
             previous_flags = by_identity
+        row.update(split)
         rows.append(row)
     return pd.DataFrame(rows)
 
@@ -132,6 +153,12 @@ def summary_lines(record: pd.DataFrame) -> list[str]:
         changes = record["surface_flag_changes"].to_numpy()[1:]  # the first step flags the initial surface
         if changes.std() > 0 and excess[1:].std() > 0:
             lines.append(f"correlation of the per-step excess with the surface-flag changes: {np.corrcoef(excess[1:], changes)[0, 1]:+.3f}")
+    if "pressure_work" in record:
+        total = record.sum()
+        lines.append(
+            f"pressure work to the end {total['pressure_work']:+.4g} J/m: on the divergence left {total['pressure_work_on_divergence']:+.4g}, "
+            f"on the surface rows {total['pressure_work_on_surface_rows']:+.4g}, summation-by-parts defect {total['pressure_work_defect']:+.4g} "
+            f"(less the body's work {total['pressure_work_defect'] - total['work_on_fluid']:+.4g}; its still-water hydrostatic part {total['pressure_work_defect_hydrostatic']:+.4g})")
     return lines
 
 

@@ -229,6 +229,9 @@ class IsphIntegrator:
         self._amg_age = 0
         self._amg_iterations = None
         self.budget = EnergyBudget(scene)
+        #: called as f(volume, dt, divergence_l) between the correction and collision control, when
+        #: u*, u^n, u^{n+1}, the pressure and the step's operators are all at hand (analysis.step_energy)
+        self.projection_observer = None
 
     def force_pressure(self) -> np.ndarray:
         return self.particles.p
@@ -383,6 +386,8 @@ class IsphIntegrator:
         self.solve_pressure(volume, dt)
         self.ppe_seconds += time.perf_counter() - t0
         isph.correct_velocity(p.x, p.z, p.p, volume, p.kind, nl.start, nl.index, self.kernel, self.h, self.rho0, dt, self.lxx, self.lxz, self.lzz, self.us, self.ws, p.u, p.w, self.ax, self.az, self.u_old, self.w_old)
+        if self.projection_observer is not None:
+            self.projection_observer(volume, dt, divergence_l)
         if self.opts.collision_control:
             before = fluid_kinetic_energy(p)
             isph.collision_control(p.x, p.z, p.u, p.w, p.mass, p.kind, nl.start, nl.index, self.opts.collision_distance * self.dx, self.opts.restitution, self.du, self.dw)

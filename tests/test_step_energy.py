@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from analysis.pressure_work import COLUMNS as PRESSURE_WORK_COLUMNS
 from analysis.stability import work_on_fluid
 from analysis.step_energy import COLUMNS, main, step_energy_record, summary_lines
 from solver.scenes import build_scene, load_config
@@ -18,7 +19,7 @@ def test_record_takes_the_runs_own_steps_and_adds_up_to_its_sampled_energy(run_s
     ds = run_scene("sway_section", *SWAY)
     scene = build_scene(load_config("sway_section", SWAY))
     record = step_energy_record(scene)
-    assert list(record.columns) == [*COLUMNS, "surface_flag_changes"]
+    assert list(record.columns) == [*COLUMNS, "surface_flag_changes", *PRESSURE_WORK_COLUMNS]
     assert len(record) == int(ds["step"].values[-1])
     np.testing.assert_allclose(record["time"].to_numpy(), ds["time"].values[1:], rtol=0, atol=1e-12)
     energy = ds["kinetic_energy"].values + ds["potential_energy"].values
@@ -31,7 +32,9 @@ def test_record_takes_the_runs_own_steps_and_adds_up_to_its_sampled_energy(run_s
     # the first step flags the initial surface (from none); the still start keeps it
     assert record["surface_flag_changes"].iloc[0] > 0
     assert record["surface_flag_changes"].iloc[1:].sum() < len(record)
-    assert summary_lines(record)[0].startswith(f"{len(record)} steps to t = 0.3 s")
+    lines = summary_lines(record)
+    assert lines[0].startswith(f"{len(record)} steps to t = 0.3 s")
+    assert lines[-1].startswith(f"pressure work to the end {record['pressure_work'].sum():+.4g} J/m")
 
 
 def test_a_wcsph_tank_without_a_body_records_no_work_and_no_surface_flags():

@@ -1,0 +1,82 @@
+"""The work the pressure does on the fluid in one ISPH projection, split by a discrete summation by
+parts of the projection's gradient G and divergence D.
+
+In the continuum, incompressible flow gives -int u . grad p = int p div u - oint p u . n with
+div u = 0: the pressure's work is the boundaries' alone (a driven body's; none at a free surface,
+where p = 0). The discrete step has the same three parts, and what they are tells where an ISPH
+run makes or loses energy. With u* the predicted velocity, u^n and u^{n+1} the velocities before
+and after the projection, ubar their mean, V = m / rho0 and sums over fluid particles:
+
+    pressure work = sum m (u^{n+1} - u*) . ubar  =  -dt sum V ubar . G p            (exact)
+                  = dt sum_interior V p D(ubar)     "on the divergence": the divergence the
+                                                      pressure solve drives to zero and leaves
+                  + dt sum_surface V p D(ubar)      "on the surface rows": Dirichlet rows, whose
+                                                      divergence is in no equation
+                  + defect                          what a summation by parts of G and D leaves.
+
+In the continuum the first two vanish (div u = 0; p = 0 at the surface) and the pressure's work is
+the driven body's, W: so the defect less W is an energy error of the spatial operators, which a
+smaller time step does not remove, while the work on the divergence the solve leaves is the
+step's own (it falls with dt). The renormalised gradient and divergence are not adjoint: even
+where the pressure vanishes on every cut support their defect is not zero, where the plain pair's
+is (``tests/test_pressure_work.py``). The defect is linear in p; its part for the still-water
+hydrostatic pressure rho0 g (z_ref - z) alone is reported too (in the continuum that part is the
+surface's, the waves' potential-energy change). Measured with it: "Where the small sway's energy
+comes from" in the README.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from solver import isph
+from solver.particles import FLUID
+
+COLUMNS = {
+    "pressure_work": "J m-1",
+    "pressure_work_on_divergence": "J m-1",
+    "pressure_work_on_surface_rows": "J m-1",
+    "pressure_work_defect": "J m-1",
+    "pressure_work_defect_hydrostatic": "J m-1",
+}
+
+
+def negative_gradient(x, z, p, volume, kind, start, index, kernel, h, gradient_l):
+    """-G p on fluid particles, G the renormalised gradient that corrects the velocity: the
+    corrector itself, run on u* = 0 with dt = rho0 = 1."""
+    n = x.shape[0]
+    gx, gz, zeros = np.zeros(n), np.zeros(n), np.zeros(n)
+    scratch = np.zeros(n), np.zeros(n)
+    isph.correct_velocity(x, z, p, volume, kind, start, index, kernel, h, 1.0, 1.0, *gradient_l, zeros, zeros, gx, gz, scratch[0], scratch[1], zeros, zeros)
+    return gx, gz
+
+
+def pressure_work_split(x, z, mass, volume, kind, surface, start, index, kernel, h, rho0, gravity, dt, p, us, ws, u, w, u_old, w_old, gradient_l, divergence_l, reference_level):
+    """The split of one projection's pressure work (module docstring), in J per metre of span.
+
+    ``p`` is the step's pressure (fluid and dummies), (us, ws) the predicted velocity, (u, w) the
+    corrected one with the walls at the step's end, (u_old, w_old) the start's; ``gradient_l`` and
+    ``divergence_l`` the (lxx, lxz, lzz) of the step's gradient and divergence; ``surface`` the
+    Dirichlet flags; ``reference_level`` the still-water level of the hydrostatic part.
+    """
+    fluid = kind == FLUID
+    interior = fluid & (surface == 0)
+    on_surface = fluid & (surface != 0)
+    ubar, wbar = 0.5 * (u + u_old), 0.5 * (w + w_old)
+    work = float(np.sum(mass[fluid] * ((u[fluid] - us[fluid]) * ubar[fluid] + (w[fluid] - ws[fluid]) * wbar[fluid])))
+    divergence = np.zeros(x.shape[0])
+    isph.velocity_divergence(x, z, ubar, wbar, volume, kind, start, index, kernel, h, *divergence_l, divergence)
+    weighted = dt * volume * divergence
+    on_divergence = float(np.sum(weighted[interior] * p[interior]))
+    on_surface_rows = float(np.sum(weighted[on_surface] * p[on_surface]))
+    hydrostatic = rho0 * gravity * (reference_level - z)
+    gx, gz = negative_gradient(x, z, hydrostatic, volume, kind, start, index, kernel, h, gradient_l)
+    hydrostatic_work = float(dt * np.sum(mass[fluid] / rho0 * (gx[fluid] * ubar[fluid] + gz[fluid] * wbar[fluid])))
+    hydrostatic_rows = float(np.sum(weighted[fluid] * hydrostatic[fluid]))
+    return {
+        "pressure_work": work,
+        "pressure_work_on_divergence": on_divergence,
+        "pressure_work_on_surface_rows": on_surface_rows,
+        "pressure_work_defect": work - on_divergence - on_surface_rows,
+        "pressure_work_defect_hydrostatic": hydrostatic_work - hydrostatic_rows,
+    }
