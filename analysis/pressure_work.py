@@ -21,15 +21,22 @@ step's own (it falls with dt). The renormalised gradient and divergence are not 
 where the pressure vanishes on every cut support their defect is not zero, where the plain pair's
 is (``tests/test_pressure_work.py``). The defect is linear in p; its part for the still-water
 hydrostatic pressure rho0 g (z_ref - z) alone is reported too (in the continuum that part is the
-surface's, the waves' potential-energy change). Measured with it: "Where the small sway's energy
+surface's, the waves' potential-energy change). Each is also given as three pair sums
+(``defect_pair_sums``): the pressure against the kernel sum's zeroth-order error E = sum V grad W
+of the particle arrangement, against the variation of the renormalisation across a support, and
+against the dummies' velocity. Measured with it: "Where the small sway's energy
 comes from" in the README.
 """
 
 from __future__ import annotations
 
+import math
+
+import numba
 import numpy as np
 
 from solver import isph
+from solver.kernels import kernel_gradient_factor
 from solver.particles import FLUID
 
 COLUMNS = {
@@ -37,8 +44,69 @@ COLUMNS = {
     "pressure_work_on_divergence": "J m-1",
     "pressure_work_on_surface_rows": "J m-1",
     "pressure_work_defect": "J m-1",
+    "pressure_work_defect_kernel_sum": "J m-1",
+    "pressure_work_defect_support_variation": "J m-1",
+    "pressure_work_defect_wall_velocity": "J m-1",
     "pressure_work_defect_hydrostatic": "J m-1",
+    "pressure_work_defect_hydrostatic_kernel_sum": "J m-1",
+    "pressure_work_defect_hydrostatic_support_variation": "J m-1",
+    "pressure_work_defect_hydrostatic_wall_velocity": "J m-1",
 }
+
+
+@numba.njit(cache=True, parallel=True, fastmath={"reassoc", "contract"})
+def defect_pair_sums(x, z, p, volume, kind, start, index, kernel, h, gxx, gxz, gzz, dxx, dxz, dzz, ubar, wbar, dt, kernel_sum, support_variation, wall_velocity):
+    """Per particle, the three pair sums whose total is the defect (``pressure_work_split``).
+
+    With G_k p = L^g_k sum_i V_i (p_i - p_k) grad_k W_ki, D_i u = sum_j V_j (u_j - u_i) . L^d_i
+    grad_i W_ij on fluid rows, and E_k = sum_i V_i grad_k W_ki:
+      kernel_sum_k        = dt V_k p_k ubar_k . (L^g_k + L^d_k) E_k              (fluid k)
+      support_variation_k = -dt V_k ubar_k . sum_i V_i p_i (L^g_k - L^d_i) grad_k W_ki
+                            (fluid k; a dummy i counts with L^d_i = 0: it has no row of D)
+      wall_velocity_k     = -dt V_k ubar_k . sum_(fluid i) V_i p_i L^d_i grad_i W_ik   (dummy k)
+    E vanishes on a full regular support; L^g = L^d = I makes the second zero without dummies.
+    """
+    support2 = 4.0 * h * h
+    for k in numba.prange(x.shape[0]):
+        fluid_k = kind[k] == FLUID
+        ex = 0.0
+        ez = 0.0
+        vx = 0.0
+        vz = 0.0
+        for m in range(start[k], start[k + 1]):
+            i = index[m]
+            rx = x[k] - x[i]
+            rz = z[k] - z[i]
+            r2 = rx * rx + rz * rz
+            if r2 >= support2:
+                continue
+            f = kernel_gradient_factor(kernel, math.sqrt(r2), h)
+            wx = f * rx  # grad_k W_ki
+            wz = f * rz
+            c = volume[i] * p[i]
+            if fluid_k:
+                ex += volume[i] * wx
+                ez += volume[i] * wz
+                axx, axz, azz = gxx[k], gxz[k], gzz[k]
+                if kind[i] == FLUID:
+                    axx -= dxx[i]
+                    axz -= dxz[i]
+                    azz -= dzz[i]
+                vx += c * (axx * wx + axz * wz)
+                vz += c * (axz * wx + azz * wz)
+            elif kind[i] == FLUID:
+                # grad_i W_ik = -grad_k W_ki
+                vx -= c * (dxx[i] * wx + dxz[i] * wz)
+                vz -= c * (dxz[i] * wx + dzz[i] * wz)
+        if fluid_k:
+            sxx, sxz, szz = gxx[k] + dxx[k], gxz[k] + dxz[k], gzz[k] + dzz[k]
+            kernel_sum[k] = dt * volume[k] * p[k] * (ubar[k] * (sxx * ex + sxz * ez) + wbar[k] * (sxz * ex + szz * ez))
+            support_variation[k] = -dt * volume[k] * (ubar[k] * vx + wbar[k] * vz)
+            wall_velocity[k] = 0.0
+        else:
+            kernel_sum[k] = 0.0
+            support_variation[k] = 0.0
+            wall_velocity[k] = -dt * volume[k] * (ubar[k] * vx + wbar[k] * vz)
 
 
 def negative_gradient(x, z, p, volume, kind, start, index, kernel, h, gradient_l):
@@ -73,10 +141,16 @@ def pressure_work_split(x, z, mass, volume, kind, surface, start, index, kernel,
     gx, gz = negative_gradient(x, z, hydrostatic, volume, kind, start, index, kernel, h, gradient_l)
     hydrostatic_work = float(dt * np.sum(mass[fluid] / rho0 * (gx[fluid] * ubar[fluid] + gz[fluid] * wbar[fluid])))
     hydrostatic_rows = float(np.sum(weighted[fluid] * hydrostatic[fluid]))
-    return {
+    parts = {
         "pressure_work": work,
         "pressure_work_on_divergence": on_divergence,
         "pressure_work_on_surface_rows": on_surface_rows,
         "pressure_work_defect": work - on_divergence - on_surface_rows,
         "pressure_work_defect_hydrostatic": hydrostatic_work - hydrostatic_rows,
     }
+    sums = np.zeros(x.shape[0]), np.zeros(x.shape[0]), np.zeros(x.shape[0])
+    for name, pressure in (("pressure_work_defect", p), ("pressure_work_defect_hydrostatic", hydrostatic)):
+        defect_pair_sums(x, z, pressure, volume, kind, start, index, kernel, h, *gradient_l, *divergence_l, ubar, wbar, dt, *sums)
+        for suffix, values in zip(("kernel_sum", "support_variation", "wall_velocity"), sums):
+            parts[f"{name}_{suffix}"] = float(values.sum())
+    return {name: parts[name] for name in COLUMNS}

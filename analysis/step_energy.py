@@ -158,7 +158,9 @@ def summary_lines(record: pd.DataFrame) -> list[str]:
         lines.append(
             f"pressure work to the end {total['pressure_work']:+.4g} J/m: on the divergence left {total['pressure_work_on_divergence']:+.4g}, "
             f"on the surface rows {total['pressure_work_on_surface_rows']:+.4g}, summation-by-parts defect {total['pressure_work_defect']:+.4g} "
-            f"(less the body's work {total['pressure_work_defect'] - total['work_on_fluid']:+.4g}; its still-water hydrostatic part {total['pressure_work_defect_hydrostatic']:+.4g})")
+            f"(less the body's work {total['pressure_work_defect'] - total['work_on_fluid']:+.4g}; its still-water hydrostatic part {total['pressure_work_defect_hydrostatic']:+.4g}, "
+            f"of which against the kernel sum's error {total['pressure_work_defect_hydrostatic_kernel_sum']:+.4g}, the support's variation "
+            f"{total['pressure_work_defect_hydrostatic_support_variation']:+.4g}, the walls' velocity {total['pressure_work_defect_hydrostatic_wall_velocity']:+.4g})")
     return lines
 
 

@@ -82,6 +82,18 @@ def identity_l(n):
     return np.ones(n), np.zeros(n), np.ones(n)
 
 
+def renormalised_tank(dx):
+    """A jittered 8 x 10 block between dummy walls, with the gradient's L (det M down to 0.1) and
+    the divergence's (faded in over det M = 0.5-0.8), as the solver runs them."""
+    x, z, kind, start, index, h = lattice(8, 10, dx, walls=True, jitter=0.15)
+    volume = np.full(x.size, dx * dx)
+    gradient_l = identity_l(x.size)
+    renormalisation_matrices(x, z, volume, kind, start, index, QUARTIC, h, *gradient_l)
+    divergence_l = identity_l(x.size)
+    renormalisation_matrices(x, z, volume, kind, start, index, QUARTIC, h, *divergence_l, 0.5, 0.3)
+    return x, z, kind, start, index, h, volume, gradient_l, divergence_l
+
+
 def test_plain_operators_sum_by_parts_exactly_where_the_support_is_full():
     dx = 0.1
     x, z, kind, start, index, h = lattice(14, 14, dx)
@@ -116,6 +128,31 @@ def test_plain_defect_is_the_cut_supports_term_for_any_pressure():
     assert parts["pressure_work_defect"] == pytest.approx(expected, rel=1e-10)
     total = parts["pressure_work_on_divergence"] + parts["pressure_work_on_surface_rows"] + parts["pressure_work_defect"]
     assert total == pytest.approx(parts["pressure_work"], rel=1e-12)
+    # with L = I and no dummies the whole defect is the kernel-sum term
+    assert parts["pressure_work_defect_kernel_sum"] == pytest.approx(expected, rel=1e-10)
+    assert abs(parts["pressure_work_defect_support_variation"]) < 1e-12 * abs(parts["pressure_work"])
+    assert parts["pressure_work_defect_wall_velocity"] == 0.0
+
+
+def test_the_three_pair_sums_add_up_to_the_defect():
+    """The defect of the renormalised pair (gradient L down to det M = 0.1, divergence L faded in
+    over det M = 0.5-0.8, as the solver runs them) next to moving dummies, for any pressure:
+    kernel sum + support variation + wall velocity = defect (the derivation in
+    ``defect_pair_sums``), for the step's pressure and for the hydrostatic part."""
+    dx = 0.05
+    x, z, kind, start, index, h, volume, gradient_l, divergence_l = renormalised_tank(dx)
+    p = np.random.default_rng(5).uniform(-500.0, 5e3, x.size)
+    us, ws, u, w, u_old, w_old = projected(x, z, kind, start, index, h, volume, p, gradient_l)
+    walls = kind != FLUID
+    rng = np.random.default_rng(6)
+    for velocity in (u, w, u_old, w_old):
+        velocity[walls] = rng.normal(0.0, 0.05, walls.sum())
+    surface = ((kind == FLUID) & (z > -dx)).astype(np.int8)
+    parts = split(x, z, kind, start, index, h, volume, p, surface, gradient_l, divergence_l, (us, ws, u, w, u_old, w_old))
+    for name in ("pressure_work_defect", "pressure_work_defect_hydrostatic"):
+        pieces = [parts[f"{name}_{suffix}"] for suffix in ("kernel_sum", "support_variation", "wall_velocity")]
+        assert all(abs(piece) > 1e-6 * abs(parts[name]) for piece in pieces)
+        assert sum(pieces) == pytest.approx(parts[name], rel=1e-10)
 
 
 def test_renormalised_pair_does_not_sum_by_parts():
@@ -139,12 +176,7 @@ def test_a_uniform_translation_in_still_water_does_only_the_hydrostatic_work():
     and the renormalised gradient of the linear hydrostatic pressure is exactly -rho0 g z-hat: the
     hydrostatic defect is the potential-energy rate dt g W sum m."""
     dx = 0.05
-    x, z, kind, start, index, h = lattice(8, 10, dx, walls=True, jitter=0.15)
-    volume = np.full(x.size, dx * dx)
-    gradient_l = identity_l(x.size)
-    renormalisation_matrices(x, z, volume, kind, start, index, QUARTIC, h, *gradient_l)
-    divergence_l = identity_l(x.size)
-    renormalisation_matrices(x, z, volume, kind, start, index, QUARTIC, h, *divergence_l, 0.5, 0.3)
+    x, z, kind, start, index, h, volume, gradient_l, divergence_l = renormalised_tank(dx)
     n = x.size
     velocity_u, velocity_w = np.full(n, 0.03), np.full(n, -0.02)
     hydrostatic = RHO * G * (0.0 - z)
