@@ -109,16 +109,6 @@ def defect_pair_sums(x, z, p, volume, kind, start, index, kernel, h, gxx, gxz, g
             wall_velocity[k] = -dt * volume[k] * (ubar[k] * vx + wbar[k] * vz)
 
 
-def negative_gradient(x, z, p, volume, kind, start, index, kernel, h, gradient_l):
-    """-G p on fluid particles, G the renormalised gradient that corrects the velocity: the
-    corrector itself, run on u* = 0 with dt = rho0 = 1."""
-    n = x.shape[0]
-    gx, gz, zeros = np.zeros(n), np.zeros(n), np.zeros(n)
-    scratch = np.zeros(n), np.zeros(n)
-    isph.correct_velocity(x, z, p, volume, kind, start, index, kernel, h, 1.0, 1.0, *gradient_l, zeros, zeros, gx, gz, scratch[0], scratch[1], zeros, zeros)
-    return gx, gz
-
-
 def pressure_work_split(x, z, mass, volume, kind, surface, start, index, kernel, h, rho0, gravity, dt, p, us, ws, u, w, u_old, w_old, gradient_l, divergence_l, reference_level):
     """The split of one projection's pressure work (module docstring), in J per metre of span.
 
@@ -138,8 +128,9 @@ def pressure_work_split(x, z, mass, volume, kind, surface, start, index, kernel,
     on_divergence = float(np.sum(weighted[interior] * p[interior]))
     on_surface_rows = float(np.sum(weighted[on_surface] * p[on_surface]))
     hydrostatic = rho0 * gravity * (reference_level - z)
-    gx, gz = negative_gradient(x, z, hydrostatic, volume, kind, start, index, kernel, h, gradient_l)
-    hydrostatic_work = float(dt * np.sum(mass[fluid] / rho0 * (gx[fluid] * ubar[fluid] + gz[fluid] * wbar[fluid])))
+    # the corrector's own gradient, as the PPE assembles it: -dt sum V ubar . G p_h
+    gx, gz = isph.gradient_operator(x, z, volume, kind, start, index, kernel, h, *gradient_l)
+    hydrostatic_work = float(-dt * np.sum(mass[fluid] / rho0 * ((gx @ hydrostatic)[fluid] * ubar[fluid] + (gz @ hydrostatic)[fluid] * wbar[fluid])))
     hydrostatic_rows = float(np.sum(weighted[fluid] * hydrostatic[fluid]))
     parts = {
         "pressure_work": work,
