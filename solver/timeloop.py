@@ -40,8 +40,10 @@ class Progress:
         self.t_end, self.stream, self.every = t_end, stream, every
         self.start()
 
-    def start(self):
+    def start(self, t: float = 0.0, steps: int = 0):
+        """Rates and ETA from here on: a resumed run starts at its checkpoint's ``t`` and ``steps``."""
         self.t0 = time.perf_counter()
+        self.t_start, self.steps_start = t, steps
         self.last = -math.inf
 
     def update(self, t: float, steps: int, force: bool = False):
@@ -50,8 +52,9 @@ class Progress:
             return
         self.last = now
         wall = now - self.t0
-        rate = steps / wall if wall > 0 else 0.0
-        eta = wall * (self.t_end - t) / t if t > 0 else math.inf
+        rate = (steps - self.steps_start) / wall if wall > 0 else 0.0
+        done = t - self.t_start
+        eta = wall * (self.t_end - t) / done if done > 0 else math.inf
         eta_text = time.strftime("%H:%M:%S", time.gmtime(eta)) if math.isfinite(eta) else "--:--:--"
         self.stream.write(f"\r  t = {t:8.4f} / {self.t_end:g} s  {100 * t / self.t_end:5.1f}%  {rate:8.0f} steps/s  ETA {eta_text} ")
         self.stream.flush()
@@ -197,6 +200,11 @@ def run(scene, writer, progress: Progress | None = None, checkpoint_every: float
 
     ``checkpoint_every``: simulated seconds between checkpoints (next to ``writer.path``);
     ``resume``: a state from ``checkpoint.load`` to continue from.
+
+    A resumed run's loop time is the checkpoint's (the loop time of the steps it holds) plus this
+    segment's, so that time and steps count the same steps; the steps between the checkpoint and
+    the interruption were recomputed, and their first computation is in neither. A checkpoint
+    written before the loop time was saved gives NaN.
     """
     from . import checkpoint
 
@@ -207,7 +215,8 @@ def run(scene, writer, progress: Progress | None = None, checkpoint_every: float
     except KeyboardInterrupt:  # Ctrl-C while compiling: nothing new computed, the file says so
         t0 = float(resume["loop_t"]) if resume is not None else 0.0
         steps0 = int(resume["loop_steps"]) if resume is not None else 0
-        return RunSummary("interrupted", t0, steps0, 0.0, time.perf_counter() - t_wall, scene.particles.n, 0)
+        wall0 = float(resume.get("loop_wall", math.nan)) if resume is not None else 0.0
+        return RunSummary("interrupted", t0, steps0, wall0, time.perf_counter() - t_wall, scene.particles.n, 0)
     integrator = make_integrator(scene)
     t_end = cfg.time.end
     interval = cfg.time.probe_interval
@@ -215,19 +224,21 @@ def run(scene, writer, progress: Progress | None = None, checkpoint_every: float
     status = "ok"
     if resume is None:
         t, steps, dt, dt_first = 0.0, 0, 0.0, None
+        wall_before = 0.0
         next_sample, next_snapshot = 0.0, 0.0
         integrator.neighbours.build(scene.particles)
     else:
         checkpoint.restore_particles(scene.particles, resume)
         integrator.restore_state(checkpoint.integrator_state(resume))
         t, steps, dt = float(resume["loop_t"]), int(resume["loop_steps"]), float(resume["loop_dt"])
+        wall_before = float(resume.get("loop_wall", math.nan))
         dt_first = float(resume["loop_dt_first"]) if np.isfinite(resume["loop_dt_first"]) else None
         next_sample, next_snapshot = float(resume["loop_next_sample"]), float(resume["loop_next_snapshot"])
     p = scene.particles
     next_checkpoint = next_time_on_grid(t, checkpoint_every) if checkpoint_every else math.inf
     sampler = Sampler(scene, integrator)
     if progress is not None:
-        progress.start()
+        progress.start(t, steps)
     t_wall = time.perf_counter()
     try:
         while True:
@@ -241,7 +252,7 @@ def run(scene, writer, progress: Progress | None = None, checkpoint_every: float
             if t >= t_end - 1e-12:
                 break
             if t >= next_checkpoint - 1e-12:
-                loop = dict(t=t, steps=steps, dt=dt, dt_first=np.nan if dt_first is None else dt_first, next_sample=next_sample, next_snapshot=next_snapshot)
+                loop = dict(t=t, steps=steps, wall=wall_before + time.perf_counter() - t_wall, dt=dt, dt_first=np.nan if dt_first is None else dt_first, next_sample=next_sample, next_snapshot=next_snapshot)
                 checkpoint.save(writer.path, writer, p, integrator, loop, cfg.to_json())
                 next_checkpoint = next_time_on_grid(t, checkpoint_every)
             dt = integrator.step(t, min(t_end, next_sample))
@@ -257,7 +268,7 @@ def run(scene, writer, progress: Progress | None = None, checkpoint_every: float
         status = "interrupted"
     except HealthError as exc:
         status = f"failed: {exc} at t = {t:.6g} s"
-    wall = time.perf_counter() - t_wall
+    wall = wall_before + time.perf_counter() - t_wall
     if progress is not None:
         progress.close(t, steps)
     return RunSummary(status, t, steps, wall, compile_time, p.n, integrator.neighbours.builds)

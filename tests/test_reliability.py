@@ -191,6 +191,9 @@ def test_any_override_builds_or_fails_with_one_line(key, value):
         assert "\n" not in str(exc)
 
 
+HOUR = 3600.0
+
+
 @pytest.mark.parametrize("scene, extra", [
     ("still_water", []),
     # a moving paddle and a damping layer: their state is the time alone, but the energy the layer
@@ -220,6 +223,14 @@ def test_killed_and_resumed_run_equals_uninterrupted(tmp_path, scene, extra):
     proc.send_signal(signal.SIGKILL)
     proc.wait(timeout=60)
     assert not out.exists()
+    # the resumed run's loop time must include the checkpoint's: mark it by adding a known hour,
+    # which a total timed from the resume alone would miss
+    with np.load(state) as npz:
+        saved = {k: npz[k] for k in npz.files}
+    earlier = float(saved["loop_wall"])
+    assert earlier > 0.0
+    saved["loop_wall"] = np.asarray(earlier + HOUR)
+    np.savez(state, **saved)
     resumed = subprocess.run(cmd(out, "--checkpoint-every", "0.1", "--resume"), capture_output=True, text=True)
     assert resumed.returncode == 0, resumed.stderr
     a, b = xr.load_dataset(tmp_path / "ref.nc"), xr.load_dataset(out)
@@ -227,6 +238,10 @@ def test_killed_and_resumed_run_equals_uninterrupted(tmp_path, scene, extra):
     for name in a.data_vars:
         np.testing.assert_array_equal(a[name].values, b[name].values, err_msg=name)
     assert b.attrs["status"] == "ok" and "resumed_at" in b.attrs
+    assert b.attrs["n_steps"] == a.attrs["n_steps"]
+    # the resumed segment took less than the whole uninterrupted loop plus a minute's slack
+    assert earlier + HOUR < b.attrs["wall_time_loop_s"] < earlier + HOUR + a.attrs["wall_time_loop_s"] + 60.0
+    assert b.attrs["particle_steps_per_s"] == pytest.approx(b.attrs["n_particles"] * b.attrs["n_steps"] / b.attrs["wall_time_loop_s"], rel=1e-9)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["ref.nc", "run.nc"]  # checkpoint and temp files gone
 
 
@@ -262,3 +277,21 @@ def test_next_time_on_grid_never_repeats_a_sample_time(t, interval, expected):
     from solver.timeloop import next_time_on_grid
 
     assert next_time_on_grid(t, interval) == pytest.approx(expected, abs=1e-15)
+
+
+def test_progress_line_of_a_resumed_run_counts_only_its_own_steps(monkeypatch):
+    """Steps per second and ETA from the steps and time done since the resume: a run resumed at
+    t = 5 s after 28,000 steps that then does 100 steps and 0.1 s in 10 s runs at 10 steps/s with
+    (10 - 5.1) / 0.1 x 10 s = 490 s left, not at 2,810 steps/s with 9.6 s left."""
+    import io
+
+    from solver import timeloop
+
+    readings = iter([0.0, 1000.0, 1010.0])  # the constructor's start, the resume's, the update's
+    monkeypatch.setattr(timeloop.time, "perf_counter", lambda: next(readings))
+    stream = io.StringIO()
+    progress = timeloop.Progress(10.0, stream=stream)
+    progress.start(5.0, 28_000)
+    progress.update(5.1, 28_100, force=True)
+    line = stream.getvalue()
+    assert "      10 steps/s" in line and "ETA 00:08:10" in line, line
