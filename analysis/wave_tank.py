@@ -233,11 +233,14 @@ DEFAULT_WALLS = _SCHEMA["wcsph"]["boundary"].default
 DEFAULT_GRADIENT_CORRECTION = _SCHEMA["wcsph"]["gradient_correction"].default
 DEFAULT_CORRECTION_MIN_DETERMINANT = _SCHEMA["wcsph"]["correction_min_determinant"].default
 DEFAULT_CORRECTION_BLEND_WIDTH = _SCHEMA["wcsph"]["correction_blend_width"].default
+DEFAULT_PRESSURE_GRADIENT = _SCHEMA["wcsph"]["pressure_gradient"].default
+DEFAULT_SPLIT_DEPTH = _SCHEMA["wcsph"]["split_depth"].default
 
 
 def method_label(solver: str, config: dict) -> str:
-    """The solver, with the kernel, h/dx, Courant number, viscosity model, (WCSPH) wall model and
-    pressure-gradient correction, and (ISPH) operator set where they differ from the defaults: runs
+    """The solver, with the kernel, h/dx, Courant number, viscosity model, (WCSPH) wall model,
+    pressure-gradient correction, pressure form and hydrostatic split depth, and (ISPH) operator
+    set where they differ from the defaults: runs
     of one solver at two discretisations are two methods in the study's tables and figures."""
     kernel = config.get("kernel", DEFAULT_KERNEL)
     h_over_dx = float(config.get("resolution", {}).get("h_over_dx", DEFAULT_H_OVER_DX))
@@ -262,6 +265,12 @@ def method_label(solver: str, config: dict) -> str:
         width = float(wcsph_options.get("correction_blend_width", DEFAULT_CORRECTION_BLEND_WIDTH))
         if not (math.isclose(d0, DEFAULT_CORRECTION_MIN_DETERMINANT) and math.isclose(width, DEFAULT_CORRECTION_BLEND_WIDTH)):
             label += f" det M {d0:g}" + (f"-{d0 + width:g}" if width > 0 else "")
+    gradient_form = wcsph_options.get("pressure_gradient", DEFAULT_PRESSURE_GRADIENT)
+    if solver == "wcsph" and gradient_form != DEFAULT_PRESSURE_GRADIENT:
+        label += f" {gradient_form} pressure"
+    split_depth = float(wcsph_options.get("split_depth", DEFAULT_SPLIT_DEPTH))
+    if solver == "wcsph" and gradient_form == "hydrostatic_split" and not math.isclose(split_depth, DEFAULT_SPLIT_DEPTH):
+        label += f" split over {split_depth:g}h"
     consistent = config.get("isph", {}).get("consistent_operators", DEFAULT_CONSISTENT_OPERATORS)
     if solver == "isph" and consistent != DEFAULT_CONSISTENT_OPERATORS:
         label += " consistent operators" if consistent else " plain operators"

@@ -202,6 +202,9 @@ def test_method_label_names_every_setting_that_differs_from_the_defaults():
     assert method_label("wcsph", blended) == "wcsph gradient correction det M 0.5-0.8"
     assert method_label("wcsph", {"wcsph": {"gradient_correction": True, "correction_min_determinant": 0.4}}) == "wcsph gradient correction det M 0.4"
     assert method_label("wcsph", {"wcsph": {"correction_blend_width": 0.3}}) == "wcsph"  # no correction, nothing to blend
+    assert method_label("wcsph", {"wcsph": {"split_depth": 4.0}}) == "wcsph split over 4h"
+    assert method_label("wcsph", {"wcsph": {"pressure_gradient": "symmetric", "split_depth": 4.0}}) == "wcsph symmetric pressure"  # no split to fade in
+    assert method_label("isph", {"wcsph": {"split_depth": 4.0}}) == "isph"
 
 
 def test_every_option_a_study_method_can_set_changes_its_label():

@@ -3,7 +3,7 @@
 solvers: [wcsph, isph]
 
 wave_tank:
-  methods:  # name (labels the run files) -> solver, and kernel, h/dx, cfl, viscosity and (WCSPH) boundary, gradient_correction, correction_min_determinant and correction_blend_width where not the scene defaults
+  methods:  # name (labels the run files) -> solver, and kernel, h/dx, cfl, viscosity and (WCSPH) boundary, gradient_correction, correction_min_determinant, correction_blend_width and split_depth where not the scene defaults
     isph: {solver: isph}
     wcsph: {solver: wcsph}
     # WCSPH at the support DualSPHysics uses (h = 1.2 sqrt(2) dx): its shear-elastic particle
