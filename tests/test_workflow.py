@@ -3,6 +3,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -282,3 +284,28 @@ def test_sway_ensemble_member_scene_sets_only_the_seed(tmp_path):
     with pytest.raises(SystemExit, match="has no seed"):
         module.main(["--method", "wcsph", *common, "--seed", "3", "-o", str(tmp_path / "w.yaml")])
     assert not (tmp_path / "w.yaml").exists()
+
+
+@pytest.mark.parametrize("config", ["quick.yaml", "full.yaml"])
+def test_every_study_method_writes_a_scene_with_its_options(tmp_path, config):
+    """Each wave-tank method of both study configurations (full.yaml as Snakemake reads it, on top
+    of quick.yaml) writes a scene that loads, with the model options the method names: a method
+    edited in a config is checked here, not first on the cluster."""
+    import yaml
+
+    from solver.scenes import load_config
+
+    module, settings = wave_scene_generator()
+    if config == "full.yaml":
+        full = yaml.safe_load((ROOT / "workflow" / "config" / "full.yaml").read_text())["wave_tank"]
+        methods = {name: {**settings["methods"].get(name, {}), **method} for name, method in full["methods"].items()}
+        settings = {**settings, **full, "methods": methods}
+    assert settings["methods"]
+    for name, method in settings["methods"].items():
+        out = tmp_path / f"{name}.yaml"
+        assert module.main(["--method", name, "--kd", "1.0", "--depth-over-dx", "10", "--settings", yaml.safe_dump(settings), "-o", str(out)]) == 0
+        cfg = load_config(str(out))
+        assert cfg.solver == method["solver"], name
+        for key, (group, field) in module.METHOD_FIELDS.items():
+            if key in method and not (cfg.solver == "isph" and group == "wcsph"):
+                assert getattr(getattr(cfg, group), field) == method[key], (name, key)

@@ -19,7 +19,12 @@ wave_tank:
     # det M = 0.5 to 0.8, so the free-surface row keeps the plain gradient: switched on at det M =
     # 0.6 instead, it left 5-20% of the wave amplitude as surface noise at the gauges, against 1.5-4.5%
     # blended (README, "WCSPH's kernel gradient correction" and "Blending the correction in")
-    wcsph_corrected: {solver: wcsph, kernel: wendland_c2, h_over_dx: 1.7, viscosity: laminar, boundary: extrapolated, gradient_correction: true, correction_min_determinant: 0.5, correction_blend_width: 0.3}
+    # The hydrostatic split's reference fades in over 4h, not the scene default 2h: at 2h the
+    # fade-in ends at the velocity column's top point (one support under the trough), whose u was
+    # 8.5% (kd = 1.6) and 5.5% (kd = 2.0) low; at 4h the d/dx = 40 tanks at kd = 1.6, 2.0 and 2.5
+    # meet every issue #4 target, and the standing wave's period error is -0.20% against -1.88%.
+    # Not the scene default: the plain quartic's lattice gets stiffer (README, "At d/dx = 20, kd = 1.6")
+    wcsph_corrected: {solver: wcsph, kernel: wendland_c2, h_over_dx: 1.7, viscosity: laminar, boundary: extrapolated, gradient_correction: true, correction_min_determinant: 0.5, correction_blend_width: 0.3, split_depth: 4.0}
   kd: [0.6, 0.8, 1.0, 1.3, 1.6, 2.0, 2.5]  # the frequency grid, as relative depth
   depth_over_dx: [40]  # resolutions of the grid
   convergence:  # extra runs at one kd for error against run time
