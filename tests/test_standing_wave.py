@@ -146,6 +146,7 @@ def resolved_sloshing(tmp_path_factory):
     return coarse, fine
 
 
+@pytest.mark.slow  # 233 s of the default suite's 1329 s (CI, 2026-12-23); the next test keeps the 2% in it
 def test_resolved_sloshing_period_converges_to_within_two_percent(resolved_sloshing):
     """Issue #2's 2%, where the wave is resolved (a = 5 dx at d/dx = 50) by a kernel support wide
     enough that the lattice's shear elasticity is small; the error must also fall with dx."""
@@ -156,3 +157,23 @@ def test_resolved_sloshing_period_converges_to_within_two_percent(resolved_slosh
     assert abs(e_fine) < 0.02  # measured -1.4%
     assert abs(e_fine) < abs(e_coarse)  # measured -2.9% at d/dx = 25
     assert fine.decay_per_period < 0.10  # measured 5.2%
+
+
+#: the wave study's corrected WCSPH method (workflow/config/quick.yaml, ``wcsph_corrected``)
+STUDY_CORRECTED = ["--set", "kernel=wendland_c2", "--set", "resolution.h_over_dx=1.7", "--set", "fluid.viscosity=laminar",
+                   "--set", "wcsph.boundary=extrapolated", "--set", "wcsph.gradient_correction=true",
+                   "--set", "wcsph.correction_min_determinant=0.5", "--set", "wcsph.correction_blend_width=0.3"]
+
+
+def test_the_studys_corrected_wcsph_meets_two_percent_at_d_over_dx_25(tmp_path_factory):
+    """Issue #2's 2% with the method the wave study runs as its best WCSPH (Wendland C2 at 1.7 dx,
+    laminar viscosity, extrapolated walls, the pressure term's kernel gradient correction blended
+    in over det M = 0.5-0.8), at the default scene's d/dx = 25 and a = 0.05 m (a/dx = 2.5).
+    Measured (2026-12-23, 3 s, one thread): +0.44%, decay 0.1% per period (+0.42% with
+    split_depth 4); at a = 0.01 m -1.88% (-0.20% with split_depth 4), too close to 2% for a test.
+    The plain Wendland at the same a and d/dx: -2.86%, 7.5% per period."""
+    _, _, fit = _sloshing(tmp_path_factory, STUDY_CORRECTED + ["--set", "wave.amplitude=0.05"])
+    error = fit.period / linear_period(1.0, 0.5) - 1.0
+    print(f"standing wave WCSPH, the study's corrected method, a = 0.05 m: T = {fit.period:.4f} s, error {100 * error:+.2f}%, decay/period {100 * fit.decay_per_period:.1f}%")
+    assert abs(error) < 0.02  # issue #2's target; measured +0.44%
+    assert fit.decay_per_period < 0.03  # measured 0.1% (plain Wendland 7.5%)
