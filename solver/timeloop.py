@@ -209,29 +209,29 @@ def run(scene, writer, progress: Progress | None = None, checkpoint_every: float
     from . import checkpoint
 
     cfg = scene.config
+    if resume is None:
+        t, steps, wall_before = 0.0, 0, 0.0
+    else:
+        t, steps = float(resume["loop_t"]), int(resume["loop_steps"])
+        wall_before = float(resume.get("loop_wall", math.nan))
     t_wall = time.perf_counter()
     try:
         compile_time = warm_up(scene)
     except KeyboardInterrupt:  # Ctrl-C while compiling: nothing new computed, the file says so
-        t0 = float(resume["loop_t"]) if resume is not None else 0.0
-        steps0 = int(resume["loop_steps"]) if resume is not None else 0
-        wall0 = float(resume.get("loop_wall", math.nan)) if resume is not None else 0.0
-        return RunSummary("interrupted", t0, steps0, wall0, time.perf_counter() - t_wall, scene.particles.n, 0)
+        return RunSummary("interrupted", t, steps, wall_before, time.perf_counter() - t_wall, scene.particles.n, 0)
     integrator = make_integrator(scene)
     t_end = cfg.time.end
     interval = cfg.time.probe_interval
     snap_interval = cfg.output.snapshot_interval
     status = "ok"
     if resume is None:
-        t, steps, dt, dt_first = 0.0, 0, 0.0, None
-        wall_before = 0.0
+        dt, dt_first = 0.0, None
         next_sample, next_snapshot = 0.0, 0.0
         integrator.neighbours.build(scene.particles)
     else:
         checkpoint.restore_particles(scene.particles, resume)
         integrator.restore_state(checkpoint.integrator_state(resume))
-        t, steps, dt = float(resume["loop_t"]), int(resume["loop_steps"]), float(resume["loop_dt"])
-        wall_before = float(resume.get("loop_wall", math.nan))
+        dt = float(resume["loop_dt"])
         dt_first = float(resume["loop_dt_first"]) if np.isfinite(resume["loop_dt_first"]) else None
         next_sample, next_snapshot = float(resume["loop_next_sample"]), float(resume["loop_next_snapshot"])
     p = scene.particles

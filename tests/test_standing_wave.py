@@ -159,10 +159,27 @@ def test_resolved_sloshing_period_converges_to_within_two_percent(resolved_slosh
     assert fine.decay_per_period < 0.10  # measured 5.2%
 
 
-#: the wave study's corrected WCSPH method (workflow/config/quick.yaml, ``wcsph_corrected``)
-STUDY_CORRECTED = ["--set", "kernel=wendland_c2", "--set", "resolution.h_over_dx=1.7", "--set", "fluid.viscosity=laminar",
-                   "--set", "wcsph.boundary=extrapolated", "--set", "wcsph.gradient_correction=true",
-                   "--set", "wcsph.correction_min_determinant=0.5", "--set", "wcsph.correction_blend_width=0.3"]
+def study_method_options(name: str) -> list[str]:
+    """``--set`` options of a wave-study method (workflow/config/quick.yaml), as the study's scene
+    generator maps them onto scene keys, without its spacing (the scene's own d/dx is kept)."""
+    import importlib.util
+    from pathlib import Path
+
+    import yaml
+
+    root = Path(__file__).resolve().parents[1]
+    spec = importlib.util.spec_from_file_location("wave_scene", root / "workflow" / "scripts" / "wave_scene.py")
+    wave_scene = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(wave_scene)
+    method = yaml.safe_load((root / "workflow" / "config" / "quick.yaml").read_text())["wave_tank"]["methods"][name]
+    keys = wave_scene.method_keys(method, dx=0.0)
+    del keys["resolution"]["dx"]
+    options = []
+    for section, value in keys.items():
+        items = value.items() if isinstance(value, dict) else [(None, value)]
+        for field, v in items:
+            options += ["--set", f"{section}.{field}={str(v).lower() if isinstance(v, bool) else v}" if field else f"{section}={v}"]
+    return options
 
 
 def test_the_studys_corrected_wcsph_meets_two_percent_at_d_over_dx_25(tmp_path_factory):
@@ -172,7 +189,7 @@ def test_the_studys_corrected_wcsph_meets_two_percent_at_d_over_dx_25(tmp_path_f
     Measured (2026-12-23, 3 s, one thread): +0.44%, decay 0.1% per period (+0.42% with
     split_depth 4); at a = 0.01 m -1.88% (-0.20% with split_depth 4), too close to 2% for a test.
     The plain Wendland at the same a and d/dx: -2.86%, 7.5% per period."""
-    _, _, fit = _sloshing(tmp_path_factory, STUDY_CORRECTED + ["--set", "wave.amplitude=0.05"])
+    _, _, fit = _sloshing(tmp_path_factory, study_method_options("wcsph_corrected") + ["--set", "wave.amplitude=0.05"])
     error = fit.period / linear_period(1.0, 0.5) - 1.0
     print(f"standing wave WCSPH, the study's corrected method, a = 0.05 m: T = {fit.period:.4f} s, error {100 * error:+.2f}%, decay/period {100 * fit.decay_per_period:.1f}%")
     assert abs(error) < 0.02  # issue #2's target; measured +0.44%

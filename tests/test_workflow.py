@@ -295,11 +295,11 @@ def test_every_study_method_writes_a_scene_with_its_options(tmp_path, config):
 
     from solver.scenes import load_config
 
+    from snakemake.utils import update_config
+
     module, settings = wave_scene_generator()
-    if config == "full.yaml":
-        full = yaml.safe_load((ROOT / "workflow" / "config" / "full.yaml").read_text())["wave_tank"]
-        methods = {name: {**settings["methods"].get(name, {}), **method} for name, method in full["methods"].items()}
-        settings = {**settings, **full, "methods": methods}
+    if config == "full.yaml":  # as `--configfile` extends the Snakefile's quick.yaml
+        update_config(settings, yaml.safe_load((ROOT / "workflow" / "config" / "full.yaml").read_text())["wave_tank"])
     assert settings["methods"]
     for name, method in settings["methods"].items():
         out = tmp_path / f"{name}.yaml"
