@@ -159,19 +159,24 @@ def test_resolved_sloshing_period_converges_to_within_two_percent(resolved_slosh
     assert fine.decay_per_period < 0.10  # measured 5.2%
 
 
-def study_method_options(name: str) -> list[str]:
-    """``--set`` options of a wave-study method (workflow/config/quick.yaml), as the study's scene
-    generator maps them onto scene keys, without its spacing (the scene's own d/dx is kept)."""
+def study_method_options(name: str, config: str = "quick.yaml") -> list[str]:
+    """``--set`` options of a wave-study method, as the study's scene generator maps them onto scene
+    keys, without its spacing (the scene's own d/dx is kept). ``config="full.yaml"`` takes the
+    method as ``--configfile workflow/config/full.yaml`` makes it: full.yaml on top of quick.yaml."""
     import importlib.util
     from pathlib import Path
 
     import yaml
+    from snakemake.utils import update_config
 
     root = Path(__file__).resolve().parents[1]
     spec = importlib.util.spec_from_file_location("wave_scene", root / "workflow" / "scripts" / "wave_scene.py")
     wave_scene = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(wave_scene)
-    method = yaml.safe_load((root / "workflow" / "config" / "quick.yaml").read_text())["wave_tank"]["methods"][name]
+    settings = yaml.safe_load((root / "workflow" / "config" / "quick.yaml").read_text())["wave_tank"]
+    if config != "quick.yaml":
+        update_config(settings, yaml.safe_load((root / "workflow" / "config" / config).read_text())["wave_tank"])
+    method = settings["methods"][name]
     keys = wave_scene.method_keys(method, dx=0.0)
     del keys["resolution"]["dx"]
     options = []
@@ -194,3 +199,20 @@ def test_the_studys_corrected_wcsph_meets_two_percent_at_d_over_dx_25(tmp_path_f
     print(f"standing wave WCSPH, the study's corrected method, a = 0.05 m: T = {fit.period:.4f} s, error {100 * error:+.2f}%, decay/period {100 * fit.decay_per_period:.1f}%")
     assert abs(error) < 0.02  # issue #2's target; measured +0.44%
     assert fit.decay_per_period < 0.03  # measured 0.1% (plain Wendland 7.5%)
+
+
+def test_the_full_studys_split_over_4h_keeps_the_small_standing_wave_within_one_percent(tmp_path_factory):
+    """The full study's corrected WCSPH fades the hydrostatic split's reference in over 4h
+    (full.yaml), because at d/dx = 40 the 2h fade ended at the wave tank's top velocity point. The
+    standing wave is where 4h could cost: below the fade the pair term carries a background pressure
+    rho0 g (a + split_depth h / 2), whose lattice stiffness shortens the period (-7.46% to -10.38%
+    for the plain quartic). For this method at a = 0.01 m the measured period error (2026-12-23,
+    3 s, one thread) is -0.20% with 4h against -1.88% with 2h, decay 1.4% and 2.3% per period: the
+    bound of 1% fails if 4h made it as stiff as 2h, and issue #2's 2% with it."""
+    options = study_method_options("wcsph_corrected", "full.yaml")
+    assert "wcsph.split_depth=4.0" in options  # the setting this test is about
+    _, _, fit = _sloshing(tmp_path_factory, options)
+    error = fit.period / linear_period(1.0, 0.5) - 1.0
+    print(f"standing wave WCSPH, the full study's corrected method (split over 4h), a = 0.01 m: T = {fit.period:.4f} s, error {100 * error:+.2f}%, decay/period {100 * fit.decay_per_period:.1f}%")
+    assert abs(error) < 0.01  # measured -0.20% (2h: -1.88%)
+    assert fit.decay_per_period < 0.03  # measured 1.4%
