@@ -16,11 +16,15 @@ $(STAMP): pyproject.toml constraints.txt
 study: $(STAMP)
 	$(BIN)/snakemake --cores $(CORES)
 
+# one pytest worker per core, whole test modules to a worker, one solver thread each (tests/conftest.py)
+TEST_WORKERS ?= $(CORES)
+PYTEST := $(BIN)/python -m pytest -n $(TEST_WORKERS) --dist loadfile
+
 test: $(STAMP)
-	$(BIN)/python -m pytest
+	$(PYTEST)
 
 test-all: $(STAMP)
-	$(BIN)/python -m pytest -m ''
+	$(PYTEST) -m ''
 
 bench: $(STAMP)
 	$(BIN)/python -m solver bench

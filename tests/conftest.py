@@ -1,3 +1,17 @@
+"""Shared fixtures, and how the suite shares the machine.
+
+``make test`` runs the suite in one pytest-xdist worker per core, whole modules to a worker
+(``--dist loadfile``), so that a module's run fixtures run once. Each worker runs its solvers on one
+numba thread and one BLAS thread. Numba's OpenMP pool spins at its barriers: on this 2-core
+machine a two-thread 0.3 s standing wave (1,658 particles) beside a one-thread run took a 105 s
+loop instead of 1.4 s (measured 2026-12-23). Tests of the threaded code ask for their thread
+counts explicitly (test_reliability, test_cli)."""
+
+import os
+
+if os.environ.get("PYTEST_XDIST_WORKER"):  # before numpy and numba load: they size their pools then
+    for _name in ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(_name, "1")
 
 import pytest
 import xarray as xr
@@ -22,3 +36,14 @@ def run_scene(tmp_path):
         return xr.load_dataset(out)
 
     return _run
+
+
+# Modules whose run fixtures take minutes (about 400 s and 200 s on one thread), longest first:
+# pytest-xdist hands out modules in collection order, two to each worker at the start, so these
+# start at once on different workers and the short modules fill in around them.
+LONG_MODULES = ("test_wave_tank.py", "test_sway_section.py")
+
+
+def pytest_collection_modifyitems(items):
+    rank = {name: i for i, name in enumerate(LONG_MODULES)}
+    items.sort(key=lambda item: rank.get(item.path.name, len(rank)))  # stable: the rest keep their order

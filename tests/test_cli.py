@@ -56,10 +56,9 @@ def test_bench_measures_each_thread_count_on_library_pools_of_that_size():
     import json
     import os
 
-    import numba
-
-    counts = sorted({1, numba.config.NUMBA_NUM_THREADS})  # (1, 2) on the 2-core machine and CI
+    counts = [1, 2]  # the suite's workers run one numba thread (conftest): the bench is given two
     env = {k: v for k, v in os.environ.items() if k not in LIBRARY_THREAD_VARIABLES}
+    env.update(NUMBA_NUM_THREADS="2", OMP_WAIT_POLICY="passive")  # passive: the other worker shares the cores
     done = subprocess.run([sys.executable, "-m", "solver", "bench", "--json", "--sizes", "1500", "--steps", "2",
                            "--threads", *map(str, counts), "--solvers", "wcsph"], env=env, capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr[-2000:]

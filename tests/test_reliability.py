@@ -132,6 +132,38 @@ def test_same_scene_same_numbers_with_one_thread(tmp_path):
     assert {k: v for k, v in a.attrs.items() if k not in timing} == {k: v for k, v in b.attrs.items() if k not in timing}
 
 
+@pytest.mark.parametrize("scene, extra", [
+    ("standing_wave", []),
+    ("wave_tank", ["--set", "solver=isph", "--set", "resolution.dx=0.05"]),
+], ids=["wcsph", "isph"])
+def test_two_threads_give_the_one_thread_run(tmp_path, scene, extra):
+    """The kernels' prange loops run over destination particles, each particle's sums in one
+    thread: two threads must give the one-thread particles and probes bit for bit. Only the
+    scalar diagnostics that are prange reductions (the damping layers' energy) may add up in
+    another order, so they agree to round-off (measured: 1e-19 J/m). The suite's workers run one
+    thread each (conftest), so this is where the threaded code is checked; OMP_WAIT_POLICY=passive
+    keeps the other worker from stalling the two-thread run at OpenMP's spinning barriers."""
+    import os
+
+    env = {**os.environ, "NUMBA_NUM_THREADS": "2", "OMP_WAIT_POLICY": "passive"}
+    runs = {}
+    for threads in (1, 2):
+        out = tmp_path / f"t{threads}.nc"
+        done = subprocess.run([sys.executable, "-m", "solver", "run", scene, "-o", str(out), "--no-progress", "--threads", str(threads),
+                               "--set", "time.end=0.3", "--set", "output.snapshot_interval=0.1", *extra], env=env, capture_output=True, text=True)
+        assert done.returncode == 0, done.stderr[-2000:]
+        runs[threads] = xr.load_dataset(out)
+    one, two = runs[1], runs[2]
+    assert (one.attrs["numba_threads"], two.attrs["numba_threads"]) == (1, 2)
+    assert one.sizes["time"] > 10 and one.sizes.get("snapshot", 0) >= 1
+    for name in one.data_vars:
+        a, b = one[name].values, two[name].values
+        if name.startswith("energy_"):
+            np.testing.assert_allclose(b, a, rtol=1e-12, atol=1e-12 * np.nanmax(np.abs(a)), err_msg=name)
+        else:
+            np.testing.assert_array_equal(b, a, err_msg=name)
+
+
 def test_same_scene_same_bytes_with_one_thread_apart_from_timestamps(tmp_path):
     """Issue #5: identical output bytes apart from provenance timestamps. The volatile attributes
     (creation time, wall and compile times, throughput, and the command line, which names the
