@@ -17,7 +17,7 @@ import numba
 import numpy as np
 
 from .integrators import make_integrator
-from .library_threads import capped_environment, library_thread_cap
+from .library_threads import capped_environment, library_thread_cap, openmp_wait_policy
 from .scenes import build_scene, load_config
 
 
@@ -67,6 +67,7 @@ def measure(n_target: int, threads: int, steps: int | None, solver: str = "wcsph
         "ppe_fraction": (getattr(integrator, "ppe_seconds", 0.0) - ppe0) / wall,
         # the OpenBLAS / OpenMP pool ISPH's pressure solve ran on (None: every core)
         "library_threads": library_thread_cap(),
+        "openmp_wait_policy": openmp_wait_policy(),
     }
 
 

@@ -13,7 +13,7 @@ import sys
 import threading
 from pathlib import Path
 
-from .library_threads import cap_library_threads
+from .library_threads import cap_library_threads, let_idle_openmp_threads_sleep, openmp_wait_policy
 
 #: the names of solver.bench.VARIANTS (not imported here: that would load numba for --help)
 BENCH_VARIANTS = ("wcsph", "wcsph_corrected", "isph")
@@ -153,6 +153,7 @@ def _cmd_run(args) -> int:
         particle_steps_per_s=summary.particle_steps_per_s,
         neighbour_list_builds=summary.neighbour_builds,
         numba_threads=numba.get_num_threads(),
+        openmp_wait_policy=openmp_wait_policy(),
     )
     print(
         f"{scene.name} ({cfg.solver}): status {summary.status}; {summary.steps} steps to t = {summary.t:.4g} s, "
@@ -186,6 +187,7 @@ def main(argv=None) -> int:
     args = _parser().parse_args(argv)
     if args.command == "scenes":
         return _cmd_scenes(args)
+    let_idle_openmp_threads_sleep()
     if args.command == "run":
         return _cmd_run(args)
     return _cmd_bench(args)

@@ -1,10 +1,10 @@
 """Shared fixtures, and how the suite shares the machine.
 
 ``make test`` runs the suite in one pytest-xdist worker per core, whole modules to a worker
-(``--dist loadfile``), so that a module's run fixtures run once. Each worker runs its solvers on one
-numba thread and one BLAS thread. Numba's OpenMP pool spins at its barriers: on this 2-core
-machine a two-thread 0.3 s standing wave (1,658 particles) beside a one-thread run took a 105 s
-loop instead of 1.4 s (measured 2026-12-23). Tests of the threaded code ask for their thread
+(``--dist loadfile``), so that a module's run fixtures run once. Each worker runs its solvers on
+one numba thread and one BLAS thread: more threads than cores stall numba's OpenMP pool at its
+barriers (solver/library_threads.py: a two-thread run beside a one-thread one took a 105 s loop
+when the threads spun, 1.6 s when they slept). Tests of the threaded code ask for their thread
 counts explicitly (test_reliability, test_cli)."""
 
 import os

@@ -1,6 +1,8 @@
 import subprocess
 import sys
 
+import pytest
+
 from solver.cli import main
 from solver.library_threads import LIBRARY_THREAD_VARIABLES
 from solver.scenes import SCENES
@@ -58,7 +60,7 @@ def test_bench_measures_each_thread_count_on_library_pools_of_that_size():
 
     counts = [1, 2]  # the suite's workers run one numba thread (conftest): the bench is given two
     env = {k: v for k, v in os.environ.items() if k not in LIBRARY_THREAD_VARIABLES}
-    env.update(NUMBA_NUM_THREADS="2", OMP_WAIT_POLICY="passive")  # passive: the other worker shares the cores
+    env["NUMBA_NUM_THREADS"] = "2"
     done = subprocess.run([sys.executable, "-m", "solver", "bench", "--json", "--sizes", "1500", "--steps", "2",
                            "--threads", *map(str, counts), "--solvers", "wcsph"], env=env, capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr[-2000:]
@@ -66,3 +68,24 @@ def test_bench_measures_each_thread_count_on_library_pools_of_that_size():
     assert [(r["threads"], r["library_threads"]) for r in rows] == [(n, n) for n in counts]
     assert all(r["particle_steps_per_s"] > 0 and r["evaluations_per_step"] == 2 for r in rows)
     assert main(["bench", "--threads", "0"]) == 2
+
+
+@pytest.mark.parametrize("policy, libgomp_reads", [(None, "PASSIVE"), ("active", "ACTIVE")])
+def test_openmp_threads_sleep_at_barriers_unless_the_environment_says_otherwise(tmp_path, policy, libgomp_reads):
+    """A run sets OMP_WAIT_POLICY=PASSIVE where the environment sets none, before numba's OpenMP
+    pool loads: libgomp's own report of its settings (OMP_DISPLAY_ENV) must show it, and the run
+    file records it. A policy set by the caller is kept."""
+    import os
+
+    import xarray as xr
+
+    env = {k: v for k, v in os.environ.items() if k != "OMP_WAIT_POLICY"}
+    env["OMP_DISPLAY_ENV"] = "TRUE"
+    if policy is not None:
+        env["OMP_WAIT_POLICY"] = policy
+    out = tmp_path / "run.nc"
+    done = subprocess.run([sys.executable, "-m", "solver", "run", "standing_wave", "-o", str(out), "--no-progress", "--threads", "1",
+                           "--set", "time.end=0.01"], env=env, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert f"OMP_WAIT_POLICY = '{libgomp_reads}'" in done.stderr
+    assert xr.load_dataset(out).attrs["openmp_wait_policy"] == (policy or "PASSIVE")

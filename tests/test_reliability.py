@@ -141,11 +141,10 @@ def test_two_threads_give_the_one_thread_run(tmp_path, scene, extra):
     thread: two threads must give the one-thread particles and probes bit for bit. Only the
     scalar diagnostics that are prange reductions (the damping layers' energy) may add up in
     another order, so they agree to round-off (measured: 1e-19 J/m). The suite's workers run one
-    thread each (conftest), so this is where the threaded code is checked; OMP_WAIT_POLICY=passive
-    keeps the other worker from stalling the two-thread run at OpenMP's spinning barriers."""
+    thread each (conftest), so this is where the threaded code is checked."""
     import os
 
-    env = {**os.environ, "NUMBA_NUM_THREADS": "2", "OMP_WAIT_POLICY": "passive"}
+    env = {**os.environ, "NUMBA_NUM_THREADS": "2"}
     runs = {}
     for threads in (1, 2):
         out = tmp_path / f"t{threads}.nc"
