@@ -65,5 +65,7 @@ def let_idle_openmp_threads_sleep() -> None:
 
 
 def openmp_wait_policy() -> str:
-    """The policy numba's OpenMP threads run under ("" where nothing set one: libgomp spins)."""
+    """The policy numba's OpenMP threads run under ("" where nothing set one: libgomp spins), as
+    the environment gives it: a process that ran a parallel kernel before the command line set it
+    (a caller of solver.cli.main, as in the tests) keeps the policy its pool loaded with."""
     return os.environ.get("OMP_WAIT_POLICY", "")
