@@ -9,8 +9,10 @@ counts explicitly (test_reliability, test_cli)."""
 
 import os
 
+from solver.library_threads import LIBRARY_THREAD_VARIABLES  # loads neither numpy nor numba
+
 if os.environ.get("PYTEST_XDIST_WORKER"):  # before numpy and numba load: they size their pools then
-    for _name in ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    for _name in ("NUMBA_NUM_THREADS", *LIBRARY_THREAD_VARIABLES):
         os.environ.setdefault(_name, "1")
 
 import pytest

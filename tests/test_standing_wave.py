@@ -163,19 +163,9 @@ def study_method_options(name: str, config: str = "quick.yaml") -> list[str]:
     """``--set`` options of a wave-study method, as the study's scene generator maps them onto scene
     keys, without its spacing (the scene's own d/dx is kept). ``config="full.yaml"`` takes the
     method as ``--configfile workflow/config/full.yaml`` makes it: full.yaml on top of quick.yaml."""
-    import importlib.util
-    from pathlib import Path
+    from test_workflow import scene_generator
 
-    import yaml
-    from snakemake.utils import update_config
-
-    root = Path(__file__).resolve().parents[1]
-    spec = importlib.util.spec_from_file_location("wave_scene", root / "workflow" / "scripts" / "wave_scene.py")
-    wave_scene = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(wave_scene)
-    settings = yaml.safe_load((root / "workflow" / "config" / "quick.yaml").read_text())["wave_tank"]
-    if config != "quick.yaml":
-        update_config(settings, yaml.safe_load((root / "workflow" / "config" / config).read_text())["wave_tank"])
+    wave_scene, settings = scene_generator(config=config)
     method = settings["methods"][name]
     keys = wave_scene.method_keys(method, dx=0.0)
     del keys["resolution"]["dx"]

@@ -9,16 +9,22 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def scene_generator(script="wave_scene", section="wave_tank"):
-    """One of the study's scene generator scripts as a module, and its quick-study settings."""
+def scene_generator(script="wave_scene", section="wave_tank", config="quick.yaml"):
+    """One of the study's scene generator scripts as a module, and a section of the study's
+    settings: quick.yaml's, or with ``config="full.yaml"`` full.yaml's on top of them, as
+    ``--configfile`` extends the Snakefile's quick.yaml."""
     import importlib.util
 
     import yaml
+    from snakemake.utils import update_config
 
     spec = importlib.util.spec_from_file_location(script, ROOT / "workflow" / "scripts" / f"{script}.py")
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
-    return module, yaml.safe_load((ROOT / "workflow" / "config" / "quick.yaml").read_text())[section]
+    settings = yaml.safe_load((ROOT / "workflow" / "config" / "quick.yaml").read_text())[section]
+    if config != "quick.yaml":
+        update_config(settings, yaml.safe_load((ROOT / "workflow" / "config" / config).read_text())[section])
+    return module, settings
 
 
 def wave_scene_generator():
@@ -295,11 +301,7 @@ def test_every_study_method_writes_a_scene_with_its_options(tmp_path, config):
 
     from solver.scenes import load_config
 
-    from snakemake.utils import update_config
-
-    module, settings = wave_scene_generator()
-    if config == "full.yaml":  # as `--configfile` extends the Snakefile's quick.yaml
-        update_config(settings, yaml.safe_load((ROOT / "workflow" / "config" / "full.yaml").read_text())["wave_tank"])
+    module, settings = scene_generator(config=config)
     assert settings["methods"]
     for name, method in settings["methods"].items():
         out = tmp_path / f"{name}.yaml"
