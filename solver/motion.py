@@ -116,7 +116,12 @@ def set_velocities(particles, motions, t: float) -> None:
 
 
 def set_accelerations(wall_ax: np.ndarray, wall_az: np.ndarray, group: np.ndarray, motions, t: float) -> None:
-    """Fill the per-particle wall accelerations of every moving group at time t."""
+    """Fill the per-particle wall accelerations at time t: every moving group's, and zero for
+    every other particle. The arrays are indexed by the particles' current order, which each
+    neighbour-list build permutes, so a slot a moving particle held before a re-sort may now hold
+    a fixed wall's dummy (until 2026-12-23 such a dummy kept the moving group's acceleration)."""
+    wall_ax.fill(0.0)
+    wall_az.fill(0.0)
     for m in motions:
         ax, az = m.path.acceleration(t)
         set_group_value(wall_ax, wall_az, group, m.group, ax, az)

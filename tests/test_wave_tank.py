@@ -78,6 +78,12 @@ def test_motion_moves_only_its_group():
     ax, az = np.zeros(p.n), np.zeros(p.n)
     set_accelerations(ax, az, p.group, scene.motions, 4.0)
     assert np.all(ax[moved] == scene.motions[0].path.acceleration(4.0)[0]) and np.all(ax[~moved] == 0.0)
+    # the integrators keep these arrays from one evaluation to the next while every neighbour-list
+    # build re-sorts the particles: a slot the paddle held may then hold a fixed wall's dummy
+    p.permute(np.random.default_rng(3).permutation(p.n))
+    moved = p.group == PADDLE_GROUP
+    set_accelerations(ax, az, p.group, scene.motions, 4.5)
+    assert np.all(ax[moved] == scene.motions[0].path.acceleration(4.5)[0]) and np.all(ax[~moved] == 0.0) and np.all(az == 0.0)
     set_velocities(p, scene.motions, 5.0)
     assert np.all(p.u[moved] == scene.motions[0].path.velocity(5.0)[0])
 
