@@ -160,14 +160,15 @@ class RunWriter:
         self._snapshots += 1
 
     def flush(self):
-        if not self._buffer:
-            return
-        a, b = self._written, self._written + len(self._buffer)
-        for name in self._buffer[0]:
-            values = np.array([row[name] for row in self._buffer])
-            self.ds[name][a:b, ...] = values
-        self._written = b
-        self._buffer.clear()
+        """Write the buffered samples and sync the file, also with nothing buffered: a snapshot
+        written since the last sync must reach the disk before a checkpoint copies the file."""
+        if self._buffer:
+            a, b = self._written, self._written + len(self._buffer)
+            for name in self._buffer[0]:
+                values = np.array([row[name] for row in self._buffer])
+                self.ds[name][a:b, ...] = values
+            self._written = b
+            self._buffer.clear()
         self.ds.sync()
 
     @classmethod

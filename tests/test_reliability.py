@@ -326,3 +326,26 @@ def test_progress_line_of_a_resumed_run_counts_only_its_own_steps(monkeypatch):
     progress.update(5.1, 28_100, force=True)
     line = stream.getvalue()
     assert "      10 steps/s" in line and "ETA 00:08:10" in line, line
+
+
+def test_a_checkpoint_copy_holds_the_snapshot_written_since_the_last_flush(tmp_path):
+    """The checkpoint copies the output file after ``flush``; a snapshot written when the sample
+    buffer was empty (just flushed by its own size) must be in that copy, or a resumed run's file
+    lacks a snapshot its state counts."""
+    import shutil
+
+    from solver.output import RunWriter
+    from solver.scenes import build_scene
+
+    scene = build_scene(load_config("still_water", ["resolution.dx=0.05"]))
+    writer = RunWriter(tmp_path / "run.nc", scene, {})
+    try:
+        writer.flush()  # nothing buffered
+        writer.snapshot(0.25, scene.particles)
+        writer.flush()
+        shutil.copyfile(writer.tmp, tmp_path / "copy.nc")
+    finally:
+        writer.ds.close()
+    with xr.open_dataset(tmp_path / "copy.nc") as copy:
+        assert copy.sizes["snapshot"] == 1 and float(copy["snapshot_time"][0]) == 0.25
+        np.testing.assert_array_equal(copy["particle_x"].values[0], scene.particles.in_creation_order(scene.particles.x).astype(np.float32))
