@@ -27,9 +27,18 @@ and then those errors are too small. ``*_stderr_correlated`` allow for it: the c
 Newey & West's (1987) heteroskedasticity- and autocorrelation-consistent sandwich
 ``(X^T X)^-1 X^T (r r^T o K) X (X^T X)^-1`` (o elementwise), whose weights ``K_ij = max(0,
 1 - |t_i - t_j| / T)`` (Bartlett's, in time, so that they stay positive semi-definite for any
-sampling) keep the residual products of samples up to one period T apart, scaled by M / (M - 2N
-- 1) as the plain estimate is. It is right for residuals correlated over less than a period, and
-equals the plain one in expectation for independent residuals; a correlation that outlasts a
+sampling) keep the residual products of samples up to one period T apart. A fitted residual is
+not the noise: r = (I - P) e with P the fit's projection, so independent noise of variance
+sigma^2 gives E[r_i r_j] = -sigma^2 P_ij off the diagonal, and the harmonics' own P_ij reach
+over a period of lag. Over a short window that sum is large: the raw sandwich's expectation for
+independent noise is 0.57 / 0.71 / 0.79 / 0.89 of the true variance at 2 / 3 / 4 / 8 periods
+(about 1 - 0.87 / n), where a per-sample factor M / (M - 2N - 1), which corrects only the
+diagonal, left it (the estimator until 2026-12-23). Each parameter's variance is therefore
+scaled by ``[(X^T X)^-1]_kk / [(X^T X)^-1 X^T ((I - P) o K) X (X^T X)^-1]_kk``, the ratio of
+the true variance to the sandwich's expectation for independent noise (covariances by the
+geometric mean of their two factors): exact in expectation for independent residuals at any
+window length. For residuals correlated over a tenth of a period the factor is not exact but
+close (2 periods: 0.88 of the scatter, against 0.66 before). A correlation that outlasts a
 period (a slow wander of the height) it still underestimates, and from a window of n periods it
 is itself uncertain by roughly a third of itself for n = 2 to 4.
 """
@@ -172,7 +181,11 @@ def fit_harmonics(
     amplitude = np.hypot(c, s)
     phase = _wrap(np.arctan2(-s, c))
     var_a, var_p = _amplitude_phase_variance(cov, c, s, amplitude, n_harmonics)
-    cov_correlated = (ts.size / dof) * xtx_inv @ _correlated_meat(ts, basis, resid, 2.0 * math.pi / omega) @ xtx_inv
+    period = 2.0 * math.pi / omega
+    sandwich = xtx_inv @ _correlated_meat(ts, basis, resid, period) @ xtx_inv
+    expected = np.diag(xtx_inv @ _independent_noise_meat(ts, basis, q, period) @ xtx_inv)
+    scale = np.sqrt(np.divide(np.diag(xtx_inv), expected, out=np.ones(n_par), where=expected > 0.0))
+    cov_correlated = scale[:, None] * sandwich * scale[None, :]
     var_a_corr, var_p_corr = _amplitude_phase_variance(cov_correlated, c, s, amplitude, n_harmonics)
     return HarmonicFit(
         omega=float(omega),
@@ -201,18 +214,36 @@ def _amplitude_phase_variance(cov, c, s, amplitude, n_harmonics):
     return var_a, var_p
 
 
+def _bartlett_lags(t, lag):
+    """(k, weights) for every lag k (in samples of the time-sorted ``t``) at which some pair of
+    samples k apart is closer than ``lag`` in time: weights = max(0, 1 - (t[i + k] - t[i]) / lag)."""
+    for k in range(1, t.size):
+        weight = 1.0 - (t[k:] - t[:-k]) / lag
+        if not np.any(weight > 0.0):
+            return
+        yield k, np.clip(weight, 0.0, None)
+
+
 def _correlated_meat(ts, basis, resid, lag):
     """X^T (r r^T o K) X with Bartlett weights K_ij = max(0, 1 - |t_i - t_j| / lag), summed over
     sample pairs in time order without forming the M x M matrix."""
     order = np.argsort(ts, kind="stable")
     t, xr = ts[order], basis[order] * resid[order, None]
     meat = xr.T @ xr
-    for k in range(1, t.size):
-        weight = 1.0 - (t[k:] - t[:-k]) / lag
-        if not np.any(weight > 0.0):
-            break
-        weight = np.clip(weight, 0.0, None)
+    for k, weight in _bartlett_lags(t, lag):
         cross = (xr[k:] * weight[:, None]).T @ xr[:-k]
+        meat += cross + cross.T
+    return meat
+
+
+def _independent_noise_meat(ts, basis, q, lag):
+    """E[X^T (r r^T o K) X] / sigma^2 for independent residual noise of variance sigma^2:
+    X^T ((I - P) o K) X, with the projection P_ij = q_i . q_j from the fit's thin QR factor."""
+    order = np.argsort(ts, kind="stable")
+    t, x, qs = ts[order], basis[order], q[order]
+    meat = (x * (1.0 - np.einsum("ij,ij->i", qs, qs))[:, None]).T @ x
+    for k, weight in _bartlett_lags(t, lag):
+        cross = (x[k:] * (-weight * np.einsum("ij,ij->i", qs[k:], qs[:-k]))[:, None]).T @ x[:-k]
         meat += cross + cross.T
     return meat
 

@@ -172,9 +172,9 @@ def test_correlated_standard_errors_match_monte_carlo_where_the_plain_ones_fail(
 
 def test_correlated_standard_errors_agree_with_the_plain_ones_for_independent_noise():
     """Independent residuals: both estimates are of the same scatter. Measured: the correlated one
-    is 0.95 of the plain one on average over 100 draws (Bartlett weights bias it low by the
-    products they down-weight), spread 0.13 between draws (0.013 on the mean), so the
-    bound at 0.85 lies 7 of those below the measured mean."""
+    is 0.98 of the plain one on average over 100 draws (0.95 before its scaling allowed for the
+    fitted residual's own correlation), spread 0.14 between draws (0.014 on the mean), so the
+    bound at 0.85 lies 9 of those below the measured mean."""
     rng = np.random.default_rng(8)
     t = np.sort(rng.uniform(0.0, 26.0, 520))  # non-uniform, 20 periods
     clean = synth(t, 0.0, [0.05], [1.0])
@@ -185,6 +185,34 @@ def test_correlated_standard_errors_agree_with_the_plain_ones_for_independent_no
     assert np.mean(ratios) == pytest.approx(1.0, abs=0.15)
     noiseless = fit_harmonics(t, clean, OMEGA, n_harmonics=1)
     assert noiseless.amplitude_stderr_correlated[0] < 1e-12
+
+
+@pytest.mark.parametrize("correlation_periods", [0.0, 0.1])
+def test_correlated_standard_errors_hold_over_a_window_of_two_periods(correlation_periods):
+    """The far gauges' windows at d/dx = 40 hold two or three periods. There the fitted residual's
+    own correlation, -sigma^2 P_ij from the projection, reaches over the whole Bartlett lag: the
+    raw sandwich's expectation is 0.57 of the true variance for independent noise. Scaled by the
+    ratio of the true variance to that expectation, the errors match the scatter over draws:
+    measured 1.01 / 0.96 (amplitude / phase) for independent noise and 0.95 / 0.94 for AR(1)
+    noise correlated over a tenth of a period (0.76 / 0.72 and 0.71 / 0.71 with the per-sample
+    factor M / (M - 2N - 1) used until 2026-12-23). 400 draws: the scatter is uncertain by 1 /
+    sqrt(2 * 399) = 3.5 %, the rms of the estimates by about as much; 15 % is a 3-sigma bound
+    that the old estimator misses by 9 points or more."""
+    rng = np.random.default_rng(11)
+    period = 2 * math.pi / OMEGA
+    t = np.arange(2 * 40 + 1) * period / 40
+    clean = synth(t, 0.0, [0.05, 0.005], [0.7, 0.2])
+    rho = math.exp(-1.0 / (40 * correlation_periods)) if correlation_periods else 0.0
+    est, est_p, se, pe = [], [], [], []
+    for _ in range(400):
+        noise = ar1_noise(rng, t.size, rho, 0.004) if rho else rng.normal(0.0, 0.004, t.size)
+        fit = fit_harmonics(t, clean + noise, OMEGA, n_harmonics=3)
+        est.append(fit.amplitude[0])
+        est_p.append(fit.phase[0])
+        se.append(fit.amplitude_stderr_correlated[0])
+        pe.append(fit.phase_stderr_correlated[0])
+    assert math.sqrt(np.mean(np.square(se))) == pytest.approx(np.std(est, ddof=1), rel=0.15)
+    assert math.sqrt(np.mean(np.square(pe))) == pytest.approx(np.std(est_p, ddof=1), rel=0.15)
 
 
 def test_fit_input_errors():
