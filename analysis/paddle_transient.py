@@ -19,6 +19,13 @@ its own frequency, so they are steady once the ramp is over and add nothing to t
 the bias is therefore the ratio of the progressive transient's window fit to the steady
 progressive amplitude. Frequencies above ``BAND_TOP`` times the carrier are dropped: the ramp's
 spectrum (continuous position, velocity and acceleration) has fallen by more than 1e-6 there.
+
+The free second harmonic of a first-order piston (Madsen 1971) is the wave that the motion
+``-o2 sin(2 omega t)`` would radiate (``analysis.wavemaker.madsen_second_order_stroke``: adding
+``+o2 sin(2 omega t)`` cancels it). It travels at the group velocity of 2 omega, 0.43 to 0.70 of
+the first harmonic's at kd = 2 to 1, so a window that opens after the first harmonic's front may
+see it only partly. ``free_second_harmonic_in_windows`` carries that motion, with the envelope
+r(t)^2 of a second-order quantity of the ramped paddle, to the gauges the same way.
 """
 
 from __future__ import annotations
@@ -28,9 +35,9 @@ import math
 import numpy as np
 
 from analysis.harmonics import fit_harmonics
-from analysis.wavemaker import G, piston_height_to_stroke, wavenumber
+from analysis.wavemaker import G, madsen_second_order_stroke, piston_height_to_stroke, wavenumber
 
-__all__ = ["progressive_elevation", "window_bias"]
+__all__ = ["free_second_harmonic_in_windows", "progressive_elevation", "window_bias"]
 
 BAND_TOP = 8.0  # highest propagated frequency, in carrier frequencies
 SAMPLES_PER_PERIOD = 256
@@ -115,3 +122,40 @@ def window_bias(x, t, windows, motion, depth: float, *, n_harmonics: int = 3, g:
         fit = fit_harmonics(t[keep], eta[i], float(motion.omega), n_harmonics, window=(lo, hi))
         ratios[i] = fit.complex_amplitude[0] / (amplitude * np.exp(-1j * k * xi))
     return ratios
+
+
+class _FreeSecondHarmonicPaddle:
+    """X(t) = amplitude r(t)^2 sin(omega t), r the envelope of the run's ramped paddle: the
+    piston motion whose linear wave is that paddle's free second harmonic (omega twice the
+    paddle's)."""
+
+    def __init__(self, paddle, amplitude: float):
+        self.paddle, self.amplitude, self.omega = paddle, float(amplitude), 2.0 * float(paddle.omega)
+
+    def displacement(self, t: float) -> tuple[float, float]:
+        return self.amplitude * self.paddle.envelope(t) ** 2 * math.sin(self.omega * t), 0.0
+
+
+def free_second_harmonic_in_windows(x, t, windows, paddle, depth: float, height: float, *, n_harmonics: int = 3, g: float = G) -> np.ndarray:
+    """For each position x (1-D) and its window, the complex second-harmonic amplitude (m, the
+    convention of ``analysis.wavemaker.second_harmonic_amplitude``) that a fit of ``n_harmonics``
+    harmonics of the paddle frequency over the window, sampled at the run's times t, finds in the
+    free second harmonic of ``paddle`` (a ``solver.motion.RampedSine``) making first-order height
+    ``height``: Madsen's steady ``F exp(-i k2 x)`` once the window is well behind the free
+    wave's front, less where the window opens before that front has passed."""
+    xs = np.atleast_1d(np.asarray(x, dtype=float))
+    t = np.asarray(t, dtype=float)
+    if len(windows) != xs.size:
+        raise ValueError(f"needs one window per position, got {len(windows)} for {xs.size}")
+    bounds = [(w.start, w.end) if hasattr(w, "start") else tuple(w) for w in windows]
+    keep = np.zeros(t.size, dtype=bool)
+    for lo, hi in bounds:
+        keep |= (t >= lo - 1e-9 * max(hi - lo, 1.0)) & (t <= hi + 1e-9 * max(hi - lo, 1.0))
+    if not keep.any():
+        raise ValueError(f"no sample times in the windows {bounds}")
+    o2 = float(madsen_second_order_stroke(height, float(paddle.omega), depth, g))
+    eta = progressive_elevation(xs, t[keep], _FreeSecondHarmonicPaddle(paddle, -o2), depth, g=g)
+    out = np.empty(xs.size, dtype=complex)
+    for i, (lo, hi) in enumerate(bounds):
+        out[i] = fit_harmonics(t[keep], eta[i], float(paddle.omega), n_harmonics, window=(lo, hi)).complex_amplitude[1]
+    return out

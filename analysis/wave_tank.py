@@ -6,7 +6,12 @@ Reads one solver output file (netCDF) and returns a table with one row per compa
   for the stroke the paddle actually ran (far field plus ``N_EVANESCENT`` local modes, so gauges
   near the paddle compare with the right near field);
 * ``elevation`` harmonic 2 at each gauge: against the bound Stokes plus Madsen's free second
-  harmonic of an uncorrected piston (quantitative only for kd <~ 0.5, see ``analysis.wavemaker``);
+  harmonic of an uncorrected piston (quantitative only for kd <~ 0.5, see ``analysis.wavemaker``).
+  The free harmonic travels at the group velocity of 2 omega, 0.43-0.70 of the first harmonic's
+  at kd = 2-1, so the windows, which open after the first harmonic's front, may see only part of
+  it: ``linear_window_bias`` and ``*_vs_transient`` carry theory over the window for this row
+  too (``analysis.paddle_transient.free_second_harmonic_in_windows``; at kd = 2 and 2 L the
+  window sees 0.19 of the steady free amplitude);
 * ``u``, ``w`` and ``dynamic_pressure`` harmonic 1 at each velocity/pressure probe (the profile
   under a gauge). The dynamic pressure is p + rho g z at the probe's fixed position;
 * ``height_decay_per_wavelength``: 1 - H(x + L)/H(x) from a least-squares fit of ln H against x
@@ -20,7 +25,7 @@ ones to read a target miss against: at d/dx = 40 the far gauges' windows hold tw
 periods, and WCSPH's surface jitters, so a height is known there to about 1-2% (one standard
 error), ISPH's to about 0.5%.
 
-First-harmonic elevation rows also carry linear theory's own error over the fit's window
+Elevation rows also carry theory's own error over the fit's window
 (``analysis.paddle_transient``: the run's ramped paddle motion carried to the gauge by linear
 theory and fitted over the same window): ``linear_window_bias`` is how far that fit is from the
 steady amplitude, the part of ``amplitude_error`` that an exact linear solver would show too, and
@@ -58,7 +63,7 @@ import xarray as xr
 
 from analysis import wavemaker as wm
 from analysis.harmonics import fit_harmonics, steady_window
-from analysis.paddle_transient import window_bias
+from analysis.paddle_transient import free_second_harmonic_in_windows, window_bias
 from analysis.outputs import table_command
 from solver.motion import RampedSine
 from solver.scenes.common import common_schema
@@ -124,9 +129,10 @@ class WaveRun:
 
 
 def _row(quantity, probe, x, z, harmonic, fit, theory: complex, note="", transient: complex | None = None):
-    """One comparison row. ``transient``: for a first-harmonic elevation, linear theory's own
-    amplitude over the fit's window (the steady amplitude with the ramped front's share added,
-    ``analysis.paddle_transient``), against which ``*_vs_transient`` errors are taken."""
+    """One comparison row. ``transient``: for an elevation harmonic, theory's own amplitude over
+    the fit's window (the steady amplitude with the ramped front's share added; for the second
+    harmonic, with the free part only as far as it has arrived: ``analysis.paddle_transient``),
+    against which ``*_vs_transient`` errors are taken."""
     empty = dict(linear_window_bias=np.nan, amplitude_error_vs_transient=np.nan, phase_error_vs_transient_deg=np.nan)
     if fit is None:
         return dict(quantity=quantity, probe=probe, x=x, z=z, harmonic=harmonic, amplitude=np.nan,
@@ -163,19 +169,24 @@ def elevation_rows(run: WaveRun) -> list[dict]:
         fits.append((name, x, *run.fit(x, ds["elevation"].values[:, g])))
     # the progressive mode's transient over each window; the evanescent modes are steady there
     fitted = {x: fit.window for _, x, fit, _ in fits if fit is not None}
-    biases = {}
+    biases, free_seen = {}, {}
     if fitted:
         ratios = window_bias(list(fitted), run.time, list(fitted.values()), run.paddle, run.depth, n_harmonics=N_HARMONICS, g=run.g)
         biases = dict(zip(fitted, ratios))
+        free = free_second_harmonic_in_windows(list(fitted), run.time, list(fitted.values()), run.paddle, run.depth, run.height, n_harmonics=N_HARMONICS, g=run.g)
+        free_seen = dict(zip(fitted, free))
     for name, x, fit, reason in fits:
         first = complex(wm.elevation_amplitude(x, run.omega, run.depth, stroke=run.stroke, n_evanescent=N_EVANESCENT, g=run.g))
         second = complex(wm.second_harmonic_amplitude(x, run.height, run.omega, run.depth, g=run.g))
-        transient = None
+        transient = transient_second = None
         if fit is not None:
             progressive = complex(wm.elevation_amplitude(x, run.omega, run.depth, stroke=run.stroke, n_evanescent=0, g=run.g))
             transient = first + (biases[x] - 1.0) * progressive
+            # the bound part rides on the first harmonic, steady in the window; the free part
+            # travels at cg(2 omega) and may not have fully arrived
+            transient_second = complex(wm.second_harmonic_amplitude(x, run.height, run.omega, run.depth, corrected=True, g=run.g)) + free_seen[x]
         rows.append(_row("elevation", name, x, 0.0, 1, fit, first, reason or "", transient=transient))
-        rows.append(_row("elevation", name, x, 0.0, 2, fit, second, reason or "bound Stokes + Madsen free harmonic"))
+        rows.append(_row("elevation", name, x, 0.0, 2, fit, second, reason or "bound Stokes + Madsen free harmonic", transient=transient_second))
     return rows
 
 

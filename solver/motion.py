@@ -51,6 +51,10 @@ class RampedSine:
         a = 2.0 * math.pi / self.ramp
         return t / self.ramp - math.sin(a * t) / (2.0 * math.pi), (1.0 - math.cos(a * t)) / self.ramp, a * math.sin(a * t) / self.ramp
 
+    def envelope(self, t: float) -> float:
+        """r(t): 0 at rest, 1 at full stroke."""
+        return self._ramp(t)[0]
+
     def _scalar(self, t: float) -> tuple[float, float, float]:
         r, dr, ddr = self._ramp(t)
         s, c = math.sin(self.omega * t), math.cos(self.omega * t)

@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from analysis import wavemaker as wm
-from analysis.paddle_transient import progressive_elevation, window_bias
+from analysis.harmonics import steady_window
+from analysis.paddle_transient import free_second_harmonic_in_windows, progressive_elevation, window_bias
 from solver.motion import RampedSine
 
 DEPTH, G = 0.5, 9.81
@@ -73,6 +74,40 @@ def test_several_positions_at_once_equal_one_at_a_time():
     assert both.shape == (2, t.size)
     for row, x in zip(both, xs):
         np.testing.assert_allclose(row, progressive_elevation(x, t, motion, DEPTH, g=G), rtol=0, atol=1e-15)
+
+
+@pytest.mark.parametrize("kd", [1.0, 2.0])
+def test_free_second_harmonic_long_after_its_front_is_madsens(kd):
+    # Five periods after the free wave's own front (at the group velocity of 2 omega) the window
+    # sees Madsen's steady F exp(-i k2 x): measured within 2e-5 in amplitude and 1e-6 rad; the
+    # bounds are those of the first harmonic's steady limit above.
+    k, omega, period = _wave(kd)
+    height = 0.02 * 2 * math.pi / k
+    motion = RampedSine(amplitude=0.5 * height / float(wm.piston_height_to_stroke(kd)), omega=omega, ramp=2 * period)
+    x = 2 * math.pi / k
+    start = x / float(wm.group_velocity(2 * omega, DEPTH, G)) + 2 * period + 5 * period
+    t = np.arange(0.0, start + 4 * period, period / 40)
+    seen = free_second_harmonic_in_windows([x], t, [(start, start + 4 * period)], motion, DEPTH, height, g=G)[0]
+    steady = float(wm.free_second_harmonic(height, omega, DEPTH, G)) * np.exp(-1j * float(wm.wavenumber(2 * omega, DEPTH, G)) * x)
+    assert abs(abs(seen / steady) - 1.0) < 2e-4
+    assert abs(np.angle(seen / steady)) < 1e-3
+
+
+def test_a_window_behind_the_first_harmonics_front_sees_part_of_the_free_wave():
+    # kd = 2: the free second harmonic travels at 0.43 of the first harmonic's group velocity.
+    # The wave-tank windows (3 periods from one period after the ramped front) see all of it at
+    # L/2 (measured 1.004) and a fifth of it at 2 L (measured 0.195), where the steady theory
+    # would be compared with a wave that has not arrived.
+    k, omega, period = _wave(2.0)
+    wavelength, height = 2 * math.pi / k, 0.02 * 2 * math.pi / k
+    motion = RampedSine(amplitude=0.5 * height / float(wm.piston_height_to_stroke(2.0)), omega=omega, ramp=2 * period)
+    xs = [0.5 * wavelength, 2.0 * wavelength]
+    windows = [steady_window(x, omega, DEPTH, 2 * period, n_periods=3, g=G) for x in xs]
+    t = np.arange(0.0, windows[-1].end + period, period / 40)
+    seen = free_second_harmonic_in_windows(xs, t, windows, motion, DEPTH, height, g=G)
+    steady = abs(float(wm.free_second_harmonic(height, omega, DEPTH, G)))
+    assert abs(seen[0]) / steady == pytest.approx(1.0, abs=0.01)
+    assert abs(seen[1]) / steady < 0.3
 
 
 def test_bad_input_names_the_argument():
