@@ -209,11 +209,15 @@ def profile_rows(run: WaveRun) -> list[dict]:
 
 
 def decay_rows(run: WaveRun, elevation: list[dict]) -> list[dict]:
-    """Height decay per wavelength from the first-harmonic gauge amplitudes at x >= L/2 (beyond
-    the evanescent near field, which has decayed by exp(-k1 L/2) < 1e-3 there)."""
+    """Height decay per wavelength from the first-harmonic gauge amplitudes at x >= L/2, each
+    relative to linear theory's amplitude there. The evanescent near field has not quite gone at
+    L/2 in deep water (exp(-k1 L/2): 3.7e-3 of the wave at kd = 1.5, 5.4e-2 at 2.5); relative to
+    theory, which has it, the fit does not depend on where it still shows (at x = L/2 and L it
+    happens to be in quadrature with the wave, 1.4e-4 of the height at kd = 2.5, at 0.75 L it
+    would be -3.9e-3)."""
     wavelength = 2.0 * math.pi / run.k
-    pts = [(r["x"], r["amplitude"], r["amplitude_stderr_correlated"]) for r in elevation
-           if r["harmonic"] == 1 and r["x"] >= 0.5 * wavelength - 1e-9 and np.isfinite(r["amplitude"]) and r["amplitude"] > 0]
+    pts = [(r["x"], r["amplitude"] / r["amplitude_theory"], r["amplitude_stderr_correlated"] / r["amplitude_theory"]) for r in elevation
+           if r["harmonic"] == 1 and r["x"] >= 0.5 * wavelength - 1e-9 and np.isfinite(r["amplitude"]) and r["amplitude"] > 0 and r["amplitude_theory"] > 0]
     decay_stderr = np.nan
     if len(pts) < 2:
         note = f"needs first-harmonic amplitudes at >= 2 gauges beyond L/2, has {len(pts)}"

@@ -114,7 +114,9 @@ def test_decay_per_wavelength_is_measured(tmp_path):
 def test_the_decays_standard_error_comes_from_the_gauges_own():
     """Four gauges at 0.5 to 2 L, each height known to a relative standard error sigma: the
     unweighted slope of ln H over x has variance sigma^2 / sum (x - mean x)^2 = sigma^2 / (1.25
-    L^2), so the decay per wavelength (no decay here) is known to sigma / sqrt(1.25)."""
+    L^2), so the decay per wavelength (no decay here) is known to sigma / sqrt(1.25). The heights
+    follow a theory that still has a near field at the first gauge (2% here): relative to it,
+    that is no decay."""
     from analysis.wave_tank import decay_rows
 
     class Run:
@@ -122,7 +124,8 @@ def test_the_decays_standard_error_comes_from_the_gauges_own():
 
     wavelength = math.pi
     sigma = 0.012
-    elevation = [dict(quantity="elevation", harmonic=1, x=f * wavelength, amplitude=0.01, amplitude_stderr_correlated=sigma * 0.01) for f in (0.5, 1.0, 1.5, 2.0)]
+    theory = {0.5: 0.0102, 1.0: 0.01, 1.5: 0.01, 2.0: 0.01}
+    elevation = [dict(quantity="elevation", harmonic=1, x=f * wavelength, amplitude=a, amplitude_theory=a, amplitude_stderr_correlated=sigma * a) for f, a in theory.items()]
     (row,) = decay_rows(Run(), elevation)
     assert row["amplitude"] == pytest.approx(0.0, abs=1e-12)
     assert row["amplitude_stderr_correlated"] == pytest.approx(sigma / math.sqrt(1.25), rel=1e-12)
