@@ -5,8 +5,11 @@ neighbours in the symmetric pair form,
 
     f_b = -sum_i m_b m_i (p_b + p_i) / (rho_b rho_i) grad_b W_bi,
 
-summed over the group. It is the force WCSPH's momentum equation exchanges with the body, so the
-body and the fluid conserve momentum together; for ISPH (whose fluid sees the renormalised
+summed over the group. It is the pressure force WCSPH's momentum equation exchanges with the
+body, so the body and the fluid conserve momentum together, as long as the fluid's pressure term
+is the plain one: with ``wcsph.gradient_correction`` the fluid side of a fluid-dummy pair carries
+(L_i + I) / 2, which this sum does not, and the viscous exchange (artificial or laminar) is left
+out either way (the study's sway runs use neither correction nor laminar viscosity); for ISPH (whose fluid sees the renormalised
 gradient instead) it is the standard dummy-particle estimate of the same surface integral
 (for a uniform pressure p on a wall of three layers the continuous form of the double sum gives
 p times the wetted length, because the kernel fraction on the fluid side of the face is 1/2).
