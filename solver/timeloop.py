@@ -14,6 +14,7 @@ from .errors import HealthError
 from .body_force import group_force_x, surface_force
 from .integrators import INTEGRATORS, make_integrator
 from .kernels import kernel_id, lattice_gradient_moment
+from .motion import apply_motions
 from .particles import FLUID, ParticleSet
 from .probes import gauge_elevations, interpolate
 
@@ -227,6 +228,9 @@ def run(scene, writer, progress: Progress | None = None, checkpoint_every: float
     if resume is None:
         dt, dt_first = 0.0, None
         next_sample, next_snapshot = 0.0, 0.0
+        # the moving groups start where and as their paths do: at rest after a ramp, already at
+        # full speed without one (the first evaluation must see that velocity, not zero)
+        apply_motions(scene.particles, scene.motions, 0.0)
         integrator.neighbours.build(scene.particles)
     else:
         checkpoint.restore_particles(scene.particles, resume)

@@ -488,3 +488,26 @@ def test_isph_wave_packet_energy_gain_falls_with_the_time_step(isph_packet_growt
     of it away. Measured: +6.4% and +3.1% per period (+15.7%, +9.2% with the plain operators); the
     bound 0.7 fails if the gain stops depending on the step."""
     assert 0.0 < isph_packet_growth[0.05] < 0.7 * isph_packet_growth[0.2]
+
+
+def test_a_paddle_without_a_ramp_starts_at_full_speed(tmp_path):
+    """With ``wave.ramp_periods: 0`` the path's velocity at t = 0 is (S/2) omega; the paddle's
+    particles must carry it from the first evaluation on (the t = 0 snapshot), and with a ramp
+    they start at rest where they were built."""
+    import xarray as xr
+
+    from solver import cli
+
+    for ramp in (0.0, 2.0):
+        settings = ["resolution.dx=0.05", "stations.gauges_wavelengths=[0.5]", f"wave.ramp_periods={ramp}", "time.end=0.01", "output.snapshot_interval=1.0"]
+        scene = build_scene(load_config("wave_tank", settings))
+        out = tmp_path / f"ramp{ramp}.nc"
+        assert cli.main(["run", "wave_tank", "-o", str(out), "--threads", "1", "--no-progress", *sum((["--set", s] for s in settings), [])]) == 0
+        paddle = scene.particles.in_creation_order(scene.particles.group) == PADDLE_GROUP
+        with xr.open_dataset(out) as ds:
+            u0 = ds["particle_u"].values[0]
+            x0 = ds["particle_x"].values[0]
+        expected = scene.motions[0].path.velocity(0.0)[0]
+        assert (expected > 0.0) == (ramp == 0.0)
+        np.testing.assert_allclose(u0[paddle], expected, rtol=1e-6)
+        np.testing.assert_array_equal(x0, scene.particles.in_creation_order(scene.particles.x).astype(np.float32))
