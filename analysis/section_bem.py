@@ -140,7 +140,11 @@ def influence_matrices(panels: Panels):
     a = np.einsum("ijk,jk->ij", rel, t)
     d = np.einsum("ijk,jk->ij", rel, n)
     length = panels.length[None, :]
-    on_line = np.abs(d) < 1e-14 * length
+    # a panel's own midpoint is on its line exactly; for the others the rounding of d goes with the
+    # coordinates, not with the panel (a tolerance of 1e-14 panel lengths missed the self term of a
+    # semicircle's panels from about 160 of them on, which then gave H_ii = +-1/2)
+    scale = float(np.max(np.abs(np.concatenate((panels.start, panels.end)))))
+    on_line = (np.abs(d) < 1e-12 * scale) | np.eye(len(length[0]), dtype=bool)
     d_safe = np.where(on_line, 1.0, d)
 
     def primitive(s):

@@ -63,10 +63,13 @@ def test_semicircle_matches_vugts_deep_water_theory():
 
 
 def test_semicircle_coefficients_converge_with_panels():
+    """64, 128 and 256 body panels (256: where a self-term tolerance of 1e-14 panel lengths made
+    a22' 0.556 and b22' 4.92 instead of 0.382 and 0.747). Measured: a22' 0.3815 / 0.3819 / 0.3823,
+    b22' 0.7473 / 0.7475 / 0.7475."""
     omega = float(dimensional_omega(1.0, BEAM))
-    coarse, fine = (primed(section_sway_coefficients(semicircle_wetted_surface(0.1, n), DEPTH, omega), omega, BEAM, 1.0) for n in (64, 128))
-    assert coarse[0] == pytest.approx(fine[0], rel=3e-3)
-    assert coarse[1] == pytest.approx(fine[1], rel=1e-3)
+    coarse, fine, finer = (primed(section_sway_coefficients(semicircle_wetted_surface(0.1, n), DEPTH, omega), omega, BEAM, 1.0) for n in (64, 128, 256))
+    assert coarse[0] == pytest.approx(fine[0], rel=3e-3) and fine[0] == pytest.approx(finer[0], rel=3e-3)
+    assert coarse[1] == pytest.approx(fine[1], rel=1e-3) and fine[1] == pytest.approx(finer[1], rel=1e-3)
 
 
 def test_potential_flow_dispatches_on_shape():
