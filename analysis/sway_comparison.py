@@ -6,8 +6,12 @@ Potential flow: the rectangle by eigenfunction matching (``analysis.radiation``)
 by the hybrid boundary-element method (``analysis.section_bem``), both at the run's depth.
 Experiments: Vugts (1968), ``reference_data/vugts1968_semicircle_sway_experiment.csv``, linearly
 interpolated at the run's omega' inside the digitised range (NaN outside it, and for the
-rectangle). They were measured in deep water; the scene's depth (h/R = 5 in the study) lowers the
-potential-flow damping by up to 0.02 at omega' < 0.6 and changes little above (section_bem tests).
+rectangle). Vugts' own potential-flow curves are for deep water, and the digitised experiments
+carry no tank depth. The scene's depth matters below omega' = 0.8: against h/R = 40, the study's
+h/R = 5 changes the potential flow (a22', b22') by (+0.001, +0.023) at omega' = 0.3, (-0.046,
++0.023) at 0.4, (-0.064, +0.003) at 0.5, (-0.032, -0.020) at 0.6, (+0.004, -0.017) at 0.7 and
+less than 0.004 from 0.9 on (64 body panels), which is why the potential flow here is the run's
+own depth's.
 """
 
 from __future__ import annotations
