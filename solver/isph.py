@@ -47,6 +47,11 @@ from .walls import extrapolation_pair
 from .particles import FLUID
 
 FASTMATH = {"reassoc", "contract"}
+#: the CSR fills decide again which pairs are inside 2h, and must decide as their row counts did
+#: (compiled without fastmath): with "contract" LLVM fuses dx*dx + dz*dz into a multiply-add,
+#: whose rounding differs, so a pair within an ulp of 2h was counted and not filled, or the
+#: reverse, leaving garbage entries or writing into the next row
+FILL_FASTMATH = {"reassoc"}
 
 
 
@@ -143,14 +148,21 @@ def _support_counts(x, z, kind, start, index, h):
     return counts
 
 
+def _check_filled(what: str, counts, filled) -> None:
+    """The entries a fill kernel found per row must be those its counts reserved."""
+    if not np.array_equal(counts, filled):
+        bad = int(np.flatnonzero(counts != filled)[0])
+        raise RuntimeError(f"{what} rows: row {bad} was counted with {int(counts[bad])} entries and filled with {int(filled[bad])} (the pair tests of the count and the fill disagree)")
+
+
 def _indptr(counts):
     indptr = np.zeros(counts.shape[0] + 1, dtype=np.int64)
     np.cumsum(counts, out=indptr[1:])
     return indptr
 
 
-@numba.njit(cache=True, parallel=True, fastmath=FASTMATH)
-def _fill_gradient(x, z, volume, kind, start, index, kernel, h, lxx, lxz, lzz, indptr, indices, gx, gz):
+@numba.njit(cache=True, parallel=True, fastmath=FILL_FASTMATH)
+def _fill_gradient(x, z, volume, kind, start, index, kernel, h, lxx, lxz, lzz, indptr, indices, gx, gz, filled):
     support2 = 4.0 * h * h
     for i in numba.prange(x.shape[0]):
         if kind[i] != FLUID:
@@ -167,6 +179,9 @@ def _fill_gradient(x, z, volume, kind, start, index, kernel, h, lxx, lxz, lzz, i
             r2 = dx * dx + dz * dz
             if r2 >= support2:
                 continue
+            if m == indptr[i + 1]:  # more than counted: never write into the next row
+                m += 1
+                break
             c = volume[j] * kernel_gradient_factor(kernel, math.sqrt(r2), h)
             cx = lxx[i] * c * dx + lxz[i] * c * dz
             cz = lxz[i] * c * dx + lzz[i] * c * dz
@@ -178,6 +193,7 @@ def _fill_gradient(x, z, volume, kind, start, index, kernel, h, lxx, lxz, lzz, i
             m += 1
         gx[row] = -sx
         gz[row] = -sz
+        filled[i] = m - row
 
 
 def gradient_operator(x, z, volume, kind, start, index, kernel, h, lxx, lxz, lzz):
@@ -185,11 +201,14 @@ def gradient_operator(x, z, volume, kind, start, index, kernel, h, lxx, lxz, lzz
 
     Wall rows are empty: walls are not corrected, their velocity is prescribed.
     """
-    indptr = _indptr(_support_counts(x, z, kind, start, index, h))
+    counts = _support_counts(x, z, kind, start, index, h)
+    indptr = _indptr(counts)
     indices = np.empty(indptr[-1], dtype=np.int32)
     gx = np.empty(indptr[-1])
     gz = np.empty(indptr[-1])
-    _fill_gradient(x, z, volume, kind, start, index, kernel, h, lxx, lxz, lzz, indptr, indices, gx, gz)
+    filled = np.zeros_like(counts)
+    _fill_gradient(x, z, volume, kind, start, index, kernel, h, lxx, lxz, lzz, indptr, indices, gx, gz, filled)
+    _check_filled("gradient", counts, filled)
     n = x.shape[0]
     return sparse.csr_matrix((gx, indices, indptr), shape=(n, n)), sparse.csr_matrix((gz, indices, indptr), shape=(n, n))
 
@@ -249,8 +268,8 @@ def _wall_counts(x, z, kind, start, index, h):
     return counts
 
 
-@numba.njit(cache=True, parallel=True, fastmath=FASTMATH)
-def _fill_wall_rows(x, z, kind, start, index, kernel, h, rho0, gravity, wall_ax, wall_az, indptr, indices, data, rhs):
+@numba.njit(cache=True, parallel=True, fastmath=FILL_FASTMATH)
+def _fill_wall_rows(x, z, kind, start, index, kernel, h, rho0, gravity, wall_ax, wall_az, indptr, indices, data, rhs, filled):
     support2 = 4.0 * h * h
     for i in numba.prange(x.shape[0]):
         if kind[i] == FLUID:
@@ -270,12 +289,18 @@ def _fill_wall_rows(x, z, kind, start, index, kernel, h, rho0, gravity, wall_ax,
             r2 = dx * dx + dz * dz
             if r2 >= support2:
                 continue
+            if m == indptr[i + 1]:  # more than counted: never write into the next row
+                m += 1
+                break
             wv, hydro = extrapolation_pair(dx, dz, r2, h, rho0, wall_ax[i], wall_az[i], gravity)
             sw += wv
             b += wv * hydro
             indices[m] = j
             data[m] = -wv
             m += 1
+        filled[i] = m - row
+        if m > indptr[i + 1]:
+            continue
         if sw > 0.0:
             for kk in range(row + 1, m):
                 data[kk] /= sw
@@ -286,17 +311,20 @@ def _fill_wall_rows(x, z, kind, start, index, kernel, h, rho0, gravity, wall_ax,
 
 def wall_rows(x, z, kind, start, index, kernel, h, rho0, gravity, wall_ax, wall_az):
     """Rows p_w - sum_f w_wf p_f = b_w of the dummy particles (module docstring) and their b."""
-    indptr = _indptr(_wall_counts(x, z, kind, start, index, h))
+    counts = _wall_counts(x, z, kind, start, index, h)
+    indptr = _indptr(counts)
     indices = np.empty(indptr[-1], dtype=np.int32)
     data = np.empty(indptr[-1])
     rhs = np.zeros(x.shape[0])
-    _fill_wall_rows(x, z, kind, start, index, kernel, h, rho0, gravity, wall_ax, wall_az, indptr, indices, data, rhs)
+    filled = np.zeros_like(counts)
+    _fill_wall_rows(x, z, kind, start, index, kernel, h, rho0, gravity, wall_ax, wall_az, indptr, indices, data, rhs, filled)
+    _check_filled("wall", counts, filled)
     n = x.shape[0]
     return sparse.csr_matrix((data, indices, indptr), shape=(n, n)), rhs
 
 
-@numba.njit(cache=True, parallel=True, fastmath=FASTMATH)
-def _fill_laplacian(x, z, volume, kind, start, index, kernel, h, indptr, indices, data):
+@numba.njit(cache=True, parallel=True, fastmath=FILL_FASTMATH)
+def _fill_laplacian(x, z, volume, kind, start, index, kernel, h, indptr, indices, data, filled):
     support2 = 4.0 * h * h
     eta2 = 0.01 * h * h
     for i in numba.prange(x.shape[0]):
@@ -313,20 +341,27 @@ def _fill_laplacian(x, z, volume, kind, start, index, kernel, h, indptr, indices
             r2 = dx * dx + dz * dz
             if r2 >= support2:
                 continue
+            if m == indptr[i + 1]:  # more than counted: never write into the next row
+                m += 1
+                break
             c = 2.0 * volume[j] * kernel_gradient_factor(kernel, math.sqrt(r2), h) * r2 / (r2 + eta2)
             indices[m] = j
             data[m] = c  # lap p_i = sum_j c (p_i - p_j) with c < 0
             diag -= c
             m += 1
         data[row] = diag
+        filled[i] = m - row
 
 
 def laplacian_operator(x, z, volume, kind, start, index, kernel, h):
     """Sparse Shao & Lo Laplacian on fluid rows: (Lap p)_i = sum_j V_j 2 F r^2/(r^2+eta^2) (p_i - p_j)."""
-    indptr = _indptr(_support_counts(x, z, kind, start, index, h))
+    counts = _support_counts(x, z, kind, start, index, h)
+    indptr = _indptr(counts)
     indices = np.empty(indptr[-1], dtype=np.int32)
     data = np.empty(indptr[-1])
-    _fill_laplacian(x, z, volume, kind, start, index, kernel, h, indptr, indices, data)
+    filled = np.zeros_like(counts)
+    _fill_laplacian(x, z, volume, kind, start, index, kernel, h, indptr, indices, data, filled)
+    _check_filled("Laplacian", counts, filled)
     n = x.shape[0]
     return -sparse.csr_matrix((data, indices, indptr), shape=(n, n))
 

@@ -378,3 +378,31 @@ def test_another_amg_seed_changes_the_run_only_at_round_off():
     pressures = [_pressure_and_x_after_four_sway_steps(f"isph.amg_seed={seed}")[0] for seed in (20150901, 7)]
     difference = np.abs(pressures[0] - pressures[1]).max() / np.abs(pressures[0]).max()
     assert 0.0 < difference < 1e-6, difference
+
+
+def test_pairs_at_the_edge_of_the_support_fill_exactly_the_entries_counted():
+    """The CSR operators count each row's pairs inside 2h, then fill them in a second kernel
+    that tests the distance again. With fastmath "contract" in the fill LLVM fused dx*dx + dz*dz
+    into a multiply-add, which rounds differently, so a pair within an ulp of 2h was counted but
+    not filled (garbage column indices, e.g. 21872 in a 2 x 2 matrix) or filled past its row.
+    Pairs placed within 3 ulp of 2h, the first of them one that did that."""
+    h = 0.013
+    rng = np.random.default_rng(1)
+    pairs = [(0.025576550599340768, 0.004673334937639429)]
+    for dz in rng.uniform(0.1, 1.9, 40) * h:
+        dx = math.sqrt(4.0 * h * h - dz * dz)
+        pairs += [(dx + k * np.spacing(dx), dz) for k in range(-3, 4)]
+    start, index = np.array([0, 1, 2]), np.array([1, 0], dtype=np.int32)
+    fluid = np.array([FLUID, FLUID], dtype=np.int8)
+    fluid_and_wall = np.array([FLUID, BOUNDARY], dtype=np.int8)
+    volume, ones, zeros = np.full(2, 1e-4), np.ones(2), np.zeros(2)
+    for dx, dz in pairs:
+        x, z = np.array([0.0, dx]), np.array([0.0, dz])
+        inside = dx * dx + dz * dz < 4.0 * h * h
+        gx, gz = isph.gradient_operator(x, z, volume, fluid, start, index, QUARTIC, h, ones, zeros, ones)
+        lap = isph.laplacian_operator(x, z, volume, fluid, start, index, QUARTIC, h)
+        walls, _ = isph.wall_rows(x, z, fluid_and_wall, start, index, QUARTIC, h, 1000.0, 9.81, zeros, zeros)
+        for matrix, rows in ((gx, 2), (gz, 2), (lap, 2), (walls, 1)):
+            assert matrix.nnz == rows * (1 + inside), (dx, dz)
+            assert set(matrix.indices.tolist()) <= {0, 1} and np.isfinite(matrix.data).all(), (dx, dz, matrix.indices)
+
