@@ -221,7 +221,7 @@ class IsphIntegrator:
         self.rho_sum = np.zeros(n)
         self.rho_reference = None
         self.normal_x, self.normal_z = np.zeros(n), np.zeros(n)
-        self._last_move = 0.0
+        self._move_speed, self._move_shift = 0.0, 0.0  # the next step's move is dt * speed + shift
         self.stats = {"ppe_iterations": 0, "ppe_residual": 0.0, "free_surface_particles": 0, "ppe_fallbacks": 0}
         self.ppe_seconds = 0.0
         self._amg = None
@@ -361,9 +361,10 @@ class IsphIntegrator:
 
     def step(self, t: float, t_end: float) -> float:
         p, nl = self.particles, self.neighbours
-        if nl.stale(p, self._last_move):
-            nl.build(p)
         dt = step_to(self.time_step(), t, t_end)
+        # this step's own dt: a step after one shortened to meet a sample is up to twice as long
+        if nl.stale(p, dt * self._move_speed + self._move_shift):
+            nl.build(p)
         volume = p.mass / p.rho
         self.detect_free_surface(volume)
         self.stats["free_surface_particles"] = int(self.surface.sum())
@@ -401,11 +402,12 @@ class IsphIntegrator:
             shifting_displacements(p.x, p.z, p.u, p.w, volume, p.kind, self.surface, self.normal_x, self.normal_z, nl.start, nl.index, self.kernel, self.h, self.dx, self.shift_coefficient, dt, self.max_shift, self.shift_x, self.shift_z)
             apply_shift(p.x, p.z, self.shift_x, self.shift_z)
             self.budget.add("energy_shifting", shift_potential_energy(p, self.shift_z, self.g))
-        # the next step's move, predicted from this one's with a 50% margin; counting every shift
-        # at its cap (0.1 dx) rebuilt the list, and the AMG hierarchy with it, almost every step
-        # once waves arrived (953 rebuilds in 1318 steps, measured on a coarse kd = 0.6 tank)
+        # the next step's move, predicted from this one's speed and shift with a 50% margin;
+        # counting every shift at its cap (0.1 dx) rebuilt the list, and the AMG hierarchy with
+        # it, almost every step once waves arrived (953 rebuilds in 1318 steps, measured on a
+        # coarse kd = 0.6 tank)
         shift = wcsph.max_speed(self.shift_x, self.shift_z) if self.opts.shifting else 0.0
-        self._last_move = 1.5 * (dt * wcsph.max_speed(p.u, p.w) + min(shift, self.max_shift))
+        self._move_speed, self._move_shift = 1.5 * wcsph.max_speed(p.u, p.w), 1.5 * min(shift, self.max_shift)
         return dt
 
     snapshot_variables = {
@@ -424,7 +426,7 @@ class IsphIntegrator:
     def checkpoint_state(self) -> dict:
         return {
             **{f"nl_{k}": v for k, v in self.neighbours.state().items()},
-            "last_move": self._last_move, "ax": self.ax, "az": self.az,
+            "move_speed": self._move_speed, "move_shift": self._move_shift, "ax": self.ax, "az": self.az,
             "rho_reference": np.nan if self.rho_reference is None else self.rho_reference,
             "ppe_fallbacks": self.stats["ppe_fallbacks"],
             **self.budget.state(),
@@ -432,7 +434,10 @@ class IsphIntegrator:
 
     def restore_state(self, state: dict) -> None:
         self.neighbours.restore({k.removeprefix("nl_"): v for k, v in state.items() if k.startswith("nl_")})
-        self._last_move = float(state["last_move"])
+        if "move_speed" in state:
+            self._move_speed, self._move_shift = float(state["move_speed"]), float(state["move_shift"])
+        else:  # a checkpoint of 2026-12-22 or earlier: its whole predicted move, as it was used
+            self._move_speed, self._move_shift = 0.0, float(state["last_move"])
         self.ax, self.az = state["ax"].copy(), state["az"].copy()
         ref = float(state["rho_reference"])
         self.rho_reference = None if np.isnan(ref) else ref

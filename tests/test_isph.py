@@ -406,3 +406,27 @@ def test_pairs_at_the_edge_of_the_support_fill_exactly_the_entries_counted():
             assert matrix.nnz == rows * (1 + inside), (dx, dz)
             assert set(matrix.indices.tolist()) <= {0, 1} and np.isfinite(matrix.data).all(), (dx, dz, matrix.indices)
 
+
+def test_no_particle_outruns_the_neighbour_lists_skin_when_steps_are_cut_for_samples():
+    """The list holds every pair within 2h while no particle has moved more than skin / 2 since
+    its build; shifting and the sampler use it after the step's move. Samples every 3.05 time
+    steps cut every third or fourth step to about half, and the step after is whole again: the
+    move predicted from the shortened step's dt fell short (measured 1.07 x skin/2 within 4 s on
+    this steep coarse tank), one predicted from the new step's own dt keeps it (0.90)."""
+    from solver.integrators import make_integrator
+    from solver.scenes import build_scene, load_config
+    from solver.timeloop import next_time_on_grid
+
+    scene = build_scene(load_config("wave_tank", ["solver=isph", "resolution.dx=0.05", "stations.gauges_wavelengths=[0.5]", "wave.steepness=0.06"]))
+    integrator = make_integrator(scene)
+    p, nl = scene.particles, integrator.neighbours
+    nl.build(p)
+    integrator.step(0.0, 1.0)
+    interval = 3.05 * integrator.time_step()
+    t, next_sample, worst = 0.0, interval, 0.0
+    while t < 4.0:
+        t += integrator.step(t, next_sample)
+        if t >= next_sample - 1e-12:
+            next_sample = next_time_on_grid(t, interval)
+        worst = max(worst, nl.moved(p) / (0.5 * nl.skin))
+    assert worst <= 1.0
