@@ -95,13 +95,9 @@ def progressive_elevation(x, t, motion, depth: float, *, g: float = G) -> np.nda
     return out[0] if xs.ndim == 0 else out
 
 
-def window_bias(x, t, windows, motion, depth: float, *, n_harmonics: int = 3, g: float = G) -> np.ndarray:
-    """For each position x (1-D) and its window (``(start, end)`` or a
-    ``analysis.harmonics.SteadyWindow``), the complex ratio of the first harmonic that a fit
-    over the window (``analysis.harmonics.fit_harmonics``) finds in the linear transient there,
-    sampled at the run's times t, to the steady progressive amplitude: 1 for a steady window;
-    ``abs(r) - 1`` is the window's amplitude bias in linear theory and ``angle(r)`` its phase
-    bias (rad)."""
+def _windowed_samples(x, t, windows):
+    """(positions, times, window bounds, mask of the times inside any window): only those
+    times are propagated."""
     xs = np.atleast_1d(np.asarray(x, dtype=float))
     t = np.asarray(t, dtype=float)
     if t.ndim != 1:
@@ -114,6 +110,17 @@ def window_bias(x, t, windows, motion, depth: float, *, n_harmonics: int = 3, g:
         keep |= (t >= lo - 1e-9 * max(hi - lo, 1.0)) & (t <= hi + 1e-9 * max(hi - lo, 1.0))
     if not keep.any():
         raise ValueError(f"no sample times in the windows {bounds}")
+    return xs, t, bounds, keep
+
+
+def window_bias(x, t, windows, motion, depth: float, *, n_harmonics: int = 3, g: float = G) -> np.ndarray:
+    """For each position x (1-D) and its window (``(start, end)`` or a
+    ``analysis.harmonics.SteadyWindow``), the complex ratio of the first harmonic that a fit
+    over the window (``analysis.harmonics.fit_harmonics``) finds in the linear transient there,
+    sampled at the run's times t, to the steady progressive amplitude: 1 for a steady window;
+    ``abs(r) - 1`` is the window's amplitude bias in linear theory and ``angle(r)`` its phase
+    bias (rad)."""
+    xs, t, bounds, keep = _windowed_samples(x, t, windows)
     eta = progressive_elevation(xs, t[keep], motion, depth, g=g)
     k = float(wavenumber(float(motion.omega), depth, g))
     amplitude = piston_height_to_stroke(k * depth) * float(motion.amplitude)
@@ -143,16 +150,7 @@ def free_second_harmonic_in_windows(x, t, windows, paddle, depth: float, height:
     free second harmonic of ``paddle`` (a ``solver.motion.RampedSine``) making first-order height
     ``height``: Madsen's steady ``F exp(-i k2 x)`` once the window is well behind the free
     wave's front, less where the window opens before that front has passed."""
-    xs = np.atleast_1d(np.asarray(x, dtype=float))
-    t = np.asarray(t, dtype=float)
-    if len(windows) != xs.size:
-        raise ValueError(f"needs one window per position, got {len(windows)} for {xs.size}")
-    bounds = [(w.start, w.end) if hasattr(w, "start") else tuple(w) for w in windows]
-    keep = np.zeros(t.size, dtype=bool)
-    for lo, hi in bounds:
-        keep |= (t >= lo - 1e-9 * max(hi - lo, 1.0)) & (t <= hi + 1e-9 * max(hi - lo, 1.0))
-    if not keep.any():
-        raise ValueError(f"no sample times in the windows {bounds}")
+    xs, t, bounds, keep = _windowed_samples(x, t, windows)
     o2 = float(madsen_second_order_stroke(height, float(paddle.omega), depth, g))
     eta = progressive_elevation(xs, t[keep], _FreeSecondHarmonicPaddle(paddle, -o2), depth, g=g)
     out = np.empty(xs.size, dtype=complex)
