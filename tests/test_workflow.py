@@ -71,6 +71,20 @@ def test_snakemake_dry_run_plans_every_scene():
         assert run in timing
 
 
+def test_the_full_study_plans_with_no_total_core_count_as_on_a_cluster(tmp_path):
+    """A cluster executor (the SLURM profile: jobs, no cores) leaves workflow.cores undefined; a
+    rule that read it for its threads stopped the whole study before it planned anything. The
+    dry-run executor with ``nodes`` and no ``cores`` is that situation without a cluster."""
+    from snakemake.api import SnakemakeApi
+    from snakemake.settings.types import ConfigSettings, OutputSettings, ResourceSettings
+
+    for item in ("Snakefile", "workflow"):
+        (shutil.copytree if (ROOT / item).is_dir() else shutil.copy)(ROOT / item, tmp_path / item)
+    with SnakemakeApi(OutputSettings(quiet=None)) as api:
+        workflow = api.workflow(resource_settings=ResourceSettings(nodes=100), config_settings=ConfigSettings(configfiles=[tmp_path / "workflow" / "config" / "full.yaml"]), snakefile=tmp_path / "Snakefile", workdir=tmp_path)
+        workflow.dag().execute_workflow(executor="dryrun")
+
+
 def test_wave_scene_of_the_grid_loads_and_gives_the_steady_window(tmp_path):
     """The study's scene generator writes a valid wave_tank scene whose simulated time gives the
     farthest gauge the configured number of whole steady periods."""

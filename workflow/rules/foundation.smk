@@ -17,7 +17,10 @@ rule run_scene:
     wildcard_constraints:
         scene="[a-z_]+",
         solver="wcsph|isph",
-    threads: workflow.cores
+    # a number, not workflow.cores: a cluster executor leaves the total core count undefined,
+    # and reading it stopped the SLURM profile before it planned anything (locally Snakemake
+    # caps the count at --cores)
+    threads: 2
     shell:
         "{PYTHON} -m solver run {wildcards.scene} -o {output} --set solver={wildcards.solver} --threads {threads} --no-progress 2> {log}"
 
