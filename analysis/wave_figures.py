@@ -21,8 +21,10 @@ Input: the CSV of ``python -m analysis.wave_tank`` over all runs of the grid. Ou
   the fit's error allowing for a correlated residual, relative to theory), each profile error that
   of the point that sets it (``*_profile_error_stderr``, on the column's scale) and the decay its
   own (``height_decay_stderr_per_wavelength``): a miss smaller than about two of them is not
-  resolved by the run's windows;
-* ``figure``: three panels: height error at one wavelength against kd for each method (solver and
+  resolved by the run's windows. A verdict needs every station it judges:
+  ``missing_measurements`` counts the gauges at one to two wavelengths and the profile points
+  without a fit, and a target with one of its stations missing is not met;
+* ``figure``: three panels: the worst height error over one to two wavelengths against kd for each method (solver and
   discretisation) and resolution; the u, w and dynamic-pressure amplitude profiles against linear theory for the run
   named by ``--profile-kd`` at the finest resolution; error against loop wall time (kd fixed,
   several resolutions): what accuracy a minute of computing buys.
@@ -121,12 +123,20 @@ def summary(table: pd.DataFrame) -> pd.DataFrame:
                 row[f"{q}_profile_error"] = float(deviation.max() / scale)
                 row[f"{q}_profile_error_stderr"] = float(worst_point.amplitude_stderr_correlated / scale)
         profiles = [row[f"{q}_profile_error"] for q in ("u", "w", "dynamic_pressure")]
+        # the worst values above are over what was measured; a verdict needs every station it
+        # judges: a gauge or profile point without a fit (no steady window, a failed probe) is a
+        # missing measurement, and a missing measurement meets no target
+        profile_points = t[t.quantity.isin(["u", "w", "dynamic_pressure"])]
+        row["missing_measurements"] = int(far.amplitude_error.isna().sum() + profile_points.amplitude.isna().sum())
+        heights_complete = len(far) > 0 and bool(far.amplitude_error.notna().all())
+        phases_complete = len(far) > 0 and bool(far.phase_error_deg.notna().all())
+        profiles_complete = len(profile_points) > 0 and bool(profile_points.amplitude.notna().all())
         checks = dict(
-            meets_height_target=abs(row["worst_height_error_1to2L"]) <= TARGETS["height"],
-            meets_phase_target=abs(row["worst_phase_error_deg_1to2L"]) <= TARGETS["phase_deg"],
-            meets_profile_target=all(abs(e) <= TARGETS["profile"] for e in profiles),
+            meets_height_target=heights_complete and abs(row["worst_height_error_1to2L"]) <= TARGETS["height"],
+            meets_phase_target=phases_complete and abs(row["worst_phase_error_deg_1to2L"]) <= TARGETS["phase_deg"],
+            meets_profile_target=profiles_complete and all(abs(e) <= TARGETS["profile"] for e in profiles),
         )
-        # a missing measurement (NaN) meets no target; a failed run meets none either
+        # a failed run meets no target either
         row.update({k: bool(v) and first.status == "ok" for k, v in checks.items()})
         rows.append(row)
     return pd.DataFrame(rows)

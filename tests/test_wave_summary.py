@@ -91,6 +91,19 @@ def test_a_failed_or_unmeasured_run_meets_no_target():
     assert v == (False, False, True) and np.isnan(row.worst_height_error_1to2L)
 
 
+def test_one_missing_station_fails_its_target_although_the_others_meet_it():
+    """The worst value is over what was measured, the verdict over every station it judges: the
+    2 L gauge without a fit, or one profile point without one, leaves its target unmet."""
+    heights = {0.5: 0.0, 1.0: 0.01, 1.5: 0.02, 2.0: np.nan}
+    row, v = verdict(run_table(heights=heights, phases=heights))
+    assert row.worst_height_error_1to2L == 0.02 and row.missing_measurements == 1
+    assert v == (False, False, True)
+    table = run_table()
+    table.loc[table.index[(table.quantity == "w")][3], ["amplitude", "amplitude_error"]] = np.nan
+    row, v = verdict(table)
+    assert v == (True, True, False) and row.missing_measurements == 1
+
+
 def test_summary_carries_the_surface_row_models_height_error():
     from analysis.surface_row import surface_row_prediction
 
