@@ -30,6 +30,9 @@ How near a completed run came, where the scene gives a measure:
   solver.energy_budget series): what the integration itself made beyond W
   (``integration_energy_excess_over_work``), both as shares of the largest W. The wave tank's
   paddle records no force, and its runs report none of these.
+- A judged margin that applies to the run but could not be computed (a dam break without its
+  energy series, a recorded body whose work on the fluid never became positive) is named in
+  ``unjudged_margins``, and the run is not counted stable: a missing margin is not a pass.
 """
 
 from __future__ import annotations
@@ -176,8 +179,11 @@ def stability_row(path, keys: dict[str, str]) -> dict:
             ppe_fallbacks=float(ds.ppe_fallbacks.values[-1]) if "ppe_fallbacks" in ds and t.size else float("nan"),
             wall_time_loop_s=float(attrs["wall_time_loop_s"]),
         )
+        applies = {"kinetic_energy_over_bound": np.isfinite(bound), "energy_gain_over_bound": np.isfinite(bound), "kinetic_energy_excess_over_work": work is not None}
+        row["unjudged_margins"] = " ".join(name for name, judged in applies.items() if judged and not np.isfinite(row[name]))
     row["stable"] = bool(
         row["completed"]
+        and not row["unjudged_margins"]
         and not row["kinetic_energy_over_bound"] > 1.0
         and not row["energy_gain_over_bound"] > ENERGY_GAIN_TOLERANCE
         and not row["kinetic_energy_excess_over_work"] > WORK_TOLERANCE

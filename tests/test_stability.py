@@ -148,3 +148,26 @@ def test_a_completed_run_that_makes_energy_is_not_stable(dam_break_pair, tmp_pat
     mechanical = ds.kinetic_energy.values + ds.potential_energy.values
     assert row.energy_gain_over_bound == pytest.approx((mechanical - mechanical[0]).max() / bound, rel=1e-9)
     assert row.energy_gain_over_bound > stability.ENERGY_GAIN_TOLERANCE
+
+
+def test_a_margin_that_applies_but_cannot_be_computed_is_not_a_pass(dam_break_pair, tmp_path):
+    """The healthy run's file without its potential energy (the mechanical-energy gain cannot be
+    formed), and with a body whose recorded work on the fluid never becomes positive (the
+    kinetic energy cannot be set against it): each completed, neither is stable, and the table
+    names the margin it could not judge."""
+    healthy, _ = dam_break_pair
+    settings = {"cases": {"impact": {"scene": "dam_break", "solvers": ["wcsph"], "sweep": {"time.cfl": [0.2]}}}}
+    ds = xr.load_dataset(healthy)
+    no_energy = tmp_path / "a" / "impact_wcsph_0.2.nc"
+    no_energy.parent.mkdir()
+    ds.drop_vars("potential_energy").to_netcdf(no_energy)
+    row = stability.stability_table([no_energy], settings).iloc[0]
+    assert row.completed and not row.stable and row.unjudged_margins == "energy_gain_over_bound"
+    pulled = tmp_path / "b" / "impact_wcsph_0.2.nc"
+    pulled.parent.mkdir()
+    n = ds.sizes["time"]
+    ds.assign(force_x_section=("time", np.full(n, 1.0)), sway_displacement=("time", np.linspace(0.0, 0.01, n))).to_netcdf(pulled)
+    row = stability.stability_table([pulled], settings).iloc[0]
+    assert row.completed and not row.stable and row.unjudged_margins == "kinetic_energy_excess_over_work"
+    row = stability.stability_table([healthy], settings).iloc[0]
+    assert row.stable and row.unjudged_margins == ""
