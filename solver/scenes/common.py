@@ -209,8 +209,13 @@ def probe_layout(cfg: Section, bounds_fluid: tuple[float, float, float, float], 
     )
 
 
-def closed_tank_particles(cfg: Section, fluid_x, fluid_z, fluid_area, length, bottom, wall_top, surface_level, c0):
-    """Fluid particles plus three layers of fixed dummy walls (bottom, both sides), hydrostatic."""
+def closed_tank_particles(cfg: Section, fluid_x, fluid_z, fluid_area, length, bottom, wall_top, surface_level, c0, wet_length=None):
+    """Fluid particles plus three layers of fixed dummy walls (bottom, both sides), hydrostatic.
+
+    ``wet_length``: the water reaches from x = 0 to there only (the dam break's column); the
+    walls beyond it are dry and start at rho0. DBC dummies change density only through their
+    fluid neighbours and never fall below rho0, so a dry floor given the column's hydrostatic
+    density would keep rho g H (5 kPa under the default column) until the surge reached it."""
     dx = cfg.resolution.dx
     rho0, g = cfg.fluid.density, cfg.fluid.gravity
     fluid = make_particles(
@@ -218,9 +223,12 @@ def closed_tank_particles(cfg: Section, fluid_x, fluid_z, fluid_area, length, bo
         rho=hydrostatic_density(fluid_z, surface_level, rho0, g, c0), kind=FLUID, group=FLUID_GROUP,
     )
     wx, wz = box_walls(0.0, length, bottom, wall_top, dx)
+    wall_rho = hydrostatic_density(wz, surface_level, rho0, g, c0)
+    if wet_length is not None:
+        wall_rho = np.where(wx > wet_length, rho0, wall_rho)
     walls = make_particles(
         wx, wz, area=dx * dx,
-        rho=hydrostatic_density(wz, surface_level, rho0, g, c0), kind=BOUNDARY, group=FIXED_WALL_GROUP,
+        rho=wall_rho, kind=BOUNDARY, group=FIXED_WALL_GROUP,
     )
     return ParticleSet.concatenate([fluid, walls])
 
