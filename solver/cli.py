@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import signal
+import shlex
 import sys
 import threading
 from pathlib import Path
@@ -115,7 +116,7 @@ def _cmd_run(args) -> int:
     series.update(budget_series(scene))
     series.update(force_series(scene))
     show = sys.stderr.isatty() if args.progress is None else args.progress
-    command = " ".join(["python -m solver", *sys.argv[1:]])
+    command = "python -m solver " + shlex.join(sys.argv[1:])  # quoted, so that it can be run again as written
     from . import checkpoint
 
     resume = None
