@@ -244,7 +244,9 @@ def set_dotted(document: dict, dotted: str, value, schema: Schema) -> None:
         if depth == len(keys) - 1:
             node[key] = value
         else:
-            node = node.setdefault(key, {})
+            if node.get(key) is None:  # absent, or a bare "tank:" line (YAML's empty value), which validate reads as {}
+                node[key] = {}
+            node = node[key]
             if not isinstance(node, dict):
                 raise ConfigError(".".join(keys[: depth + 1]), "is not a section")
 

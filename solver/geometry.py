@@ -8,10 +8,20 @@ is therefore where the fluid region ends, and a closed tank of length L holds ex
 
 import numpy as np
 
+from .config import ConfigError
+
+
+#: more cells than this along one length is an absurd resolution.dx, refused before it overflows
+MAX_CELLS_PER_LENGTH = 10**8
+
 
 def lattice_count(length: float, dx: float) -> int:
-    """Number of whole cells of size dx in ``length`` (rounded: lengths are multiples of dx)."""
-    return max(int(round(length / dx)), 0)
+    """Number of whole cells of size dx in ``length`` (rounded: lengths are multiples of dx).
+    ``dx`` is the scene's resolution.dx."""
+    cells = length / dx
+    if not cells <= MAX_CELLS_PER_LENGTH:  # also inf and NaN
+        raise ConfigError("resolution.dx", f"gives {cells:.3g} spacings along a length of {length:g} m; use a dx of at least {length / MAX_CELLS_PER_LENGTH:.3g} m")
+    return max(int(round(cells)), 0)
 
 
 def fill_rectangle(x0, x1, z0, z1, dx):

@@ -44,10 +44,15 @@ CASES = [
     ("scene: wave_tank\nfluid: {gravity: 0}\n", [], ["fluid.gravity", "must be > 0 for a wave tank"]),
     ("scene: wave_tank\nwave: {ramp_periods: 2.0, stop_periods: 1.5}\n", [], ["wave.stop_periods", "at least wave.ramp_periods"]),
     ("scene: wave_tank\nwave: {ramp_periods: 0, stop_periods: 3.0}\n", [], ["wave.stop_periods", "must be > 0"]),
+    ("scene: wave_tank\ntank: {length: 8.0}\nstations: {gauges_wavelengths: [0.5], profile_wavelengths: 1.8}\n", [], ["stations.profile_wavelengths", "in the damping layer"]),
+    # an unresolvable wave is named by the field that set it, not by the stroke it would need
+    ("scene: wave_tank\nwave: {kd: null, period: 1.0e-9}\n", [], ["wave.period", "a wavelength spans only"]),
     # sway section: faces off the lattice, an over-determined frequency, a section on the bottom
     ("scene: sway_section\nsection: {beam: 0.205}\n", [], ["section.beam", "whole multiple of resolution.dx"]),
     ("scene: sway_section\nmotion: {period: 1.0}\n", [], ["motion.omega_prime", "exactly one of motion.omega_prime and motion.period"]),
     ("scene: sway_section\nsection: {draft: 0.48}\n", [], ["section.draft", "of water under the section"]),
+    ("scene: sway_section\ntank: {gap_wavelengths: 0.01}\nstations: {gauges_wavelengths: []}\n", [], ["tank.gap_wavelengths", "reach of its motion and kernel support"]),
+    ("scene: sway_section\n", ["resolution.dx=1e-320"], ["resolution.dx", "spacings along"]),
 ]
 
 
@@ -99,3 +104,13 @@ def test_numbers_written_without_a_dot_are_accepted(tmp_path):
     path = tmp_path / "s.yaml"
     path.write_text("scene: still_water\nfluid: {kinematic_viscosity: 1e-6}\n")
     assert load_config(str(path)).fluid.kinematic_viscosity == 1e-6
+
+
+def test_an_override_fills_a_section_left_empty_in_the_file(tmp_path):
+    """A bare "tank:" line is YAML's empty value, which the scene reads as an empty section;
+    ``--set tank.depth=...`` must fill it, not call it "not a section"."""
+    from solver.scenes import load_config
+
+    scene = tmp_path / "scene.yaml"
+    scene.write_text("scene: still_water\ntank:\n")
+    assert load_config(str(scene), ["tank.depth=0.3"]).tank.depth == 0.3

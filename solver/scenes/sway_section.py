@@ -98,6 +98,7 @@ def sway_frequency(cfg) -> float:
 
 
 def _on_lattice(key: str, value: float, dx: float) -> int:
+    lattice_count(value, dx)  # refuses an absurd resolution.dx by name before round() overflows
     n = value / dx
     if abs(n - round(n)) > 1e-6 * max(1.0, n) or round(n) < 1:
         raise ConfigError(key, f"must be a whole multiple of resolution.dx = {dx:g} m so the section's faces lie on the lattice, got {value:g} m ({n:.4g} dx)")
@@ -145,6 +146,9 @@ def build(cfg) -> Scene:
     half_length = lattice_count(half_beam + gap + damping_length, dx) * dx
     stations = [float(s) for s in cfg.stations.gauges_wavelengths]
     damping_start = half_length - damping_length
+    sweep = half_beam + amplitude + 2.0 * h  # the section's kernel support at its farthest
+    if sweep >= damping_start:
+        raise ConfigError("tank.gap_wavelengths", f"leaves the damping layer {damping_start - half_beam:.4g} m from the section's side, inside the reach of its motion and kernel support, a + 2h = {sweep - half_beam:.4g} m; increase it")
     for i, s in enumerate(stations):
         if half_beam + s * wavelength >= damping_start:
             raise ConfigError(f"stations.gauges_wavelengths[{i}]", f"puts a gauge {s * wavelength:.4g} m from the section, in the damping layer (starts {damping_start - half_beam:.4g} m from it); increase tank.gap_wavelengths or move the gauge")

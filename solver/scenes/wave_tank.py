@@ -149,6 +149,11 @@ def build(cfg) -> Scene:
     if damping_start <= 0.0:
         raise ConfigError("damping.length", f"the damping layer ({damping_length:.4g} m) is longer than the tank ({length:.4g} m); lengthen tank.length or shorten the layer")
 
+    # a wavelength the lattice cannot resolve is the first thing wrong with such a wave, before
+    # the stroke it needs (named after the field that set it)
+    require_resolved("tank.depth", d, dx, 4, "the water depth")
+    require_resolved("wave.period" if cfg.wave.period is not None else "wave.kd", wavelength, dx, 10, "a wavelength")
+
     # The paddle sweeps 0 <= |x| <= S/2: generated and listed probes must lie downstream of it,
     # and the stations upstream of the damping layer (a station in the layer measures the layer).
     reach = 0.5 * stroke
@@ -159,10 +164,10 @@ def build(cfg) -> Scene:
     for i, s in enumerate(stations):
         if s * wavelength >= damping_start:
             raise ConfigError(f"stations.gauges_wavelengths[{i}]", f"x = {s * wavelength:.4g} m lies in the damping layer, which starts at {damping_start:.4g} m; lengthen the tank or move the station")
+    if profile and profile[0] >= damping_start:
+        raise ConfigError("stations.profile_wavelengths", f"puts the probe column at x = {profile[0]:.4g} m, in the damping layer, which starts at {damping_start:.4g} m; lengthen the tank or move the column")
     if tank.height <= d + height + 2.0 * dx:
         raise ConfigError("tank.height", f"must exceed depth + H + 2 dx = {d + height + 2 * dx:.4g} m so waves stay inside, got {tank.height:g}")
-    require_resolved("tank.depth", d, dx, 4, "the water depth")
-    require_resolved("wave.kd", wavelength, dx, 10, "a wavelength")
     behind = lattice_count(reach, dx) + LAYERS + 2  # bottom columns behind the paddle face
     require_particle_budget((length + (behind + LAYERS) * dx) * tank.height, dx)
 
