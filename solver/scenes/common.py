@@ -44,8 +44,8 @@ def common_schema(scene_name: str) -> dict:
         "fluid": {
             "density": Field(1000.0, "reference density rho0", float, gt=0.0, unit="kg/m^3"),
             "gravity": Field(9.81, "gravitational acceleration (acts along -z)", float, ge=0.0, unit="m/s^2"),
-            "viscosity": Field("artificial", "viscosity model", str, choices=("artificial", "laminar", "none")),
-            "alpha": Field(0.01, "Monaghan artificial-viscosity coefficient (viscosity: artificial)", float, ge=0.0, le=1.0),
+            "viscosity": Field("artificial", "viscosity model (ISPH has a laminar term only: with artificial or none it runs inviscid)", str, choices=("artificial", "laminar", "none")),
+            "alpha": Field(0.01, "Monaghan artificial-viscosity coefficient (viscosity: artificial; WCSPH only)", float, ge=0.0, le=1.0),
             "kinematic_viscosity": Field(1.0e-6, "kinematic viscosity nu (viscosity: laminar)", float, ge=0.0, unit="m^2/s"),
         },
         "time": {
