@@ -85,6 +85,32 @@ def test_the_full_study_plans_with_no_total_core_count_as_on_a_cluster(tmp_path)
         workflow.dag().execute_workflow(executor="dryrun")
 
 
+def test_a_new_grid_point_leaves_the_other_scenes_alone(tmp_path):
+    """Snakemake re-runs a job whose params changed, and everything downstream of it. A scene's
+    params are its own grid point's settings, so adding a frequency to the grid must not touch
+    an existing scene (with the whole section as params, it re-made every scene and re-ran every
+    run of the grid)."""
+    import yaml
+
+    exe = str(Path(sys.executable).parent / "snakemake")
+    for item in ("Snakefile", "workflow"):
+        (shutil.copytree if (ROOT / item).is_dir() else shutil.copy)(ROOT / item, tmp_path / item)
+    target = "results/scenes/wave_tank/wcsph_corrected_kd1_r10.yaml"
+
+    def snakemake(*args):
+        proc = subprocess.run([exe, target, "--cores", "1", *args], capture_output=True, text=True, cwd=tmp_path)
+        assert proc.returncode == 0, proc.stderr
+        return proc.stdout + proc.stderr
+
+    snakemake("-q")
+    config = tmp_path / "workflow" / "config" / "quick.yaml"
+    settings = yaml.safe_load(config.read_text())
+    settings["wave_tank"]["kd"].append(2.0)
+    settings["wave_tank"]["methods"]["wcsph_extra"] = {"solver": "wcsph"}
+    config.write_text(yaml.safe_dump(settings))
+    assert "Nothing to be done" in snakemake("-n")
+
+
 def test_wave_scene_of_the_grid_loads_and_gives_the_steady_window(tmp_path):
     """The study's scene generator writes a valid wave_tank scene whose simulated time gives the
     farthest gauge the configured number of whole steady periods."""

@@ -22,7 +22,8 @@ STABILITY_TARGETS = ["results/tables/stability.csv"] if STABILITY_RUNS else []
 
 rule stability_scene:
     input:
-        "workflow/scripts/stability_scene.py",
+        script=SCENE_SCRIPTS["stability_scene"],
+        imports=SCENE_SCRIPTS["scene_file"],
     output:
         "results/scenes/stability/{stability_case}_{solver}_{value}.yaml",
     wildcard_constraints:
@@ -30,9 +31,9 @@ rule stability_scene:
         solver="wcsph|isph",
         value="[-0-9.e+]+",
     params:
-        settings=shlex.quote(json.dumps(STABILITY)),
+        settings=lambda wildcards: point_settings(STABILITY, cases=[wildcards.stability_case]),
     shell:
-        "{PYTHON} {input} --case {wildcards.stability_case} --solver {wildcards.solver} --value {wildcards.value} --settings {params.settings} -o {output}"
+        "{PYTHON} {input.script} --case {wildcards.stability_case} --solver {wildcards.solver} --value {wildcards.value} --settings {params.settings} -o {output}"
 
 
 rule run_stability:

@@ -55,19 +55,24 @@ SWAY_METHODS = sorted({m for settings in SWAY_CASES.values() for m in settings["
 wildcard_constraints:
     case="|".join(SWAY_CASES),
 
-SWAY_SCENE = "{PYTHON} {input} --method {wildcards.method} --omega-prime {wildcards.w} --amplitude-over-draft {wildcards.a} --draft-over-dx {wildcards.r} --settings {params.settings} -o {output}"
+SWAY_SCENE = "{PYTHON} {input.script} --method {wildcards.method} --omega-prime {wildcards.w} --amplitude-over-draft {wildcards.a} --draft-over-dx {wildcards.r} --settings {params.settings} -o {output}"
 #: the grid point's wildcards: numbers only, so "wcsph_wendland_w1_..." must not parse as method
 #: wcsph, w = "endland_w1"
 SWAY_POINT = dict(method="|".join(SWAY_METHODS), w="[0-9.]+", a="[0-9.]+", r="[0-9.]+")
 
 
 def sway_settings(wildcards):
-    return shlex.quote(json.dumps(SWAY_CASES[wildcards.case]))
+    """The case's section for one scene: its method, no grid lists (the seed is an argument)."""
+    return point_settings(SWAY_CASES[wildcards.case], drop=("omega_prime", "amplitude_over_draft", "amplitude_sweep", "draft_over_dx", "ensemble"), methods=[wildcards.method])
+
+
+#: the sway scene script and what it imports (the study's shared method table is wave_scene's)
+SWAY_SCENE_INPUT = dict(script=SCENE_SCRIPTS["sway_scene"], imports=[SCENE_SCRIPTS["wave_scene"], SCENE_SCRIPTS["scene_file"]])
 
 
 rule sway_scene:
     input:
-        "workflow/scripts/sway_scene.py",
+        **SWAY_SCENE_INPUT,
     output:
         "results/scenes/{case}/{method}_w{w}_a{a}_r{r}.yaml",
     wildcard_constraints:
@@ -80,7 +85,7 @@ rule sway_scene:
 
 rule sway_member_scene:
     input:
-        "workflow/scripts/sway_scene.py",
+        **SWAY_SCENE_INPUT,
     output:
         "results/scenes/{case}/{method}_w{w}_a{a}_r{r}_s{seed}.yaml",
     wildcard_constraints:

@@ -19,9 +19,16 @@ def wave_run_name(method, kd, ddx):
 
 WAVE_RUNS = [f"results/runs/wave_tank/{wave_run_name(*r)}.nc" for r in wave_runs()]
 
+def wave_point_settings(wildcards):
+    """The wave_tank section for one scene: its method, its kd's steepness, no grid lists."""
+    kd = float(wildcards.kd)
+    return point_settings(WAVE, drop=("kd", "depth_over_dx", "convergence"), methods=[wildcards.method], steepness_by_kd=[k for k in WAVE.get("steepness_by_kd") or {} if abs(float(k) - kd) <= 1e-9 * kd])
+
+
 rule wave_scene:
     input:
-        "workflow/scripts/wave_scene.py",
+        script=SCENE_SCRIPTS["wave_scene"],
+        imports=SCENE_SCRIPTS["scene_file"],
     output:
         "results/scenes/wave_tank/{method}_kd{kd}_r{ddx}.yaml",
     wildcard_constraints:
@@ -29,9 +36,9 @@ rule wave_scene:
         kd="[0-9.]+",
         ddx="[0-9.]+",
     params:
-        settings=shlex.quote(json.dumps(WAVE)),
+        settings=wave_point_settings,
     shell:
-        "{PYTHON} {input} --method {wildcards.method} --kd {wildcards.kd} --depth-over-dx {wildcards.ddx} --settings {params.settings} -o {output}"
+        "{PYTHON} {input.script} --method {wildcards.method} --kd {wildcards.kd} --depth-over-dx {wildcards.ddx} --settings {params.settings} -o {output}"
 
 
 rule run_wave_tank:
