@@ -46,15 +46,29 @@ def theory_curves(shape, omega_prime, beam, draft, depth):
     return {"a22_prime": np.array(a), "b22_prime": np.array(b), "radiated_amplitude_ratio": np.array(r)}
 
 
+#: what tells two runs of one method apart in a grid: their amplitude and their resolution
+RUN_KEYS = ["method", "amplitude_over_draft", "draft_over_dx"]
+
+
+def run_label(method: str, amplitude: float, resolution: float, resolutions: int) -> str:
+    return f"{method}, a/T = {amplitude:g}" + (f", T/dx = {resolution:g}" if resolutions > 1 else "")
+
+
 def ensemble_bars(ax, ensemble: pd.DataFrame, column: str, style: dict) -> None:
-    """Min-to-max bars of each ensemble grid point; failed members counted in a label."""
-    for method, t in ensemble.groupby("method"):
+    """Min-to-max bars of each ensemble grid point, one set per method, amplitude and resolution
+    (each set shifted a little along omega' so that sets at one frequency do not hide each
+    other); failed members counted in a label."""
+    groups = list(ensemble.groupby(RUN_KEYS, sort=True))
+    span = float(ensemble.omega_prime.max() - ensemble.omega_prime.min()) or 1.0
+    resolutions = ensemble.draft_over_dx.nunique()
+    for k, ((method, amp, res), t) in enumerate(groups):
         color = style[method]["color"]
         n = int(t.n_members.max())
-        ax.vlines(t.omega_prime, t[f"{column}_min"], t[f"{column}_max"], color=color, lw=3, alpha=0.35, label=f"{method}: range over {n} seeds")
-        for _, row in t[t.n_failed > 0].iterrows():
+        x = t.omega_prime + 0.01 * span * (k - 0.5 * (len(groups) - 1))
+        ax.vlines(x, t[f"{column}_min"], t[f"{column}_max"], color=color, lw=3, alpha=0.35, label=f"{run_label(method, amp, res, resolutions)}: range over {n} seeds")
+        for xi, (_, row) in zip(x[t.n_failed > 0], t[t.n_failed > 0].iterrows()):
             y = row[f"{column}_max"] if np.isfinite(row[f"{column}_max"]) else ax.get_ylim()[1]
-            ax.annotate(f"{row.n_failed:.0f}/{row.n_members:.0f} failed", (row.omega_prime, y), textcoords="offset points", xytext=(3, 4), fontsize=7, color=color)
+            ax.annotate(f"{row.n_failed:.0f}/{row.n_members:.0f} failed", (xi, y), textcoords="offset points", xytext=(3, 4), fontsize=7, color=color)
 
 
 def figure(table: pd.DataFrame, shape: str, beam: float, draft: float, depth: float, out: Path, ensemble: pd.DataFrame | None = None):
@@ -70,10 +84,12 @@ def figure(table: pd.DataFrame, shape: str, beam: float, draft: float, depth: fl
                 ref = vugts_semicircle(kind)
                 ref = ref[(ref.quantity == column) & (ref.omega_prime <= wp[-1])]
                 ax.plot(ref.omega_prime, ref.value, marker, color="0.45", ms=4, lw=1.0, mfc="none", label=text)
-        for (method, amp), t in table.groupby(["method", "amplitude_over_draft"]):
+        resolutions = sorted(table.draft_over_dx.unique())
+        for (method, amp, res), t in table.groupby(RUN_KEYS):
             st = style[method]
             filled = amp == table.amplitude_over_draft.min()
-            ax.plot(t.omega_prime, t[column], ls="none", marker=st["marker"], color=st["color"], mfc=st["color"] if filled else "none", label=f"{method}, a/T = {amp:g}")
+            size = 5.0 + 2.5 * resolutions.index(res)  # finer runs, larger markers
+            ax.plot(t.omega_prime, t[column], ls="none", marker=st["marker"], ms=size, color=st["color"], mfc=st["color"] if filled else "none", label=run_label(method, amp, res, len(resolutions)))
         if ensemble is not None:
             ensemble_bars(ax, ensemble, column, style)
         ax.set_xlabel("$\\omega \\sqrt{B / 2g}$")
