@@ -1,5 +1,6 @@
 """Bad input: one line naming the field and what is allowed, exit status 2, no output file."""
 
+import re
 import subprocess
 import sys
 
@@ -7,6 +8,7 @@ import pytest
 import yaml
 
 from solver.cli import main
+from solver.config import ConfigError
 from solver.scenes import default_scene_text, load_config, SCENES
 
 CASES = [
@@ -114,3 +116,21 @@ def test_an_override_fills_a_section_left_empty_in_the_file(tmp_path):
     scene = tmp_path / "scene.yaml"
     scene.write_text("scene: still_water\ntank:\n")
     assert load_config(str(scene), ["tank.depth=0.3"]).tank.depth == 0.3
+
+
+@pytest.mark.parametrize("scene, overrides, field", [
+    ("still_water", ["resolution.dx=0.03"], "tank.depth"),
+    ("still_water", ["tank.length=1.01", "resolution.dx=0.02"], "tank.length"),
+    ("standing_wave", ["tank.depth=0.505"], "tank.depth"),
+    ("dam_break", ["column.height=0.47", "resolution.dx=0.025"], "column.height"),
+    ("wave_tank", ["resolution.dx=0.03"], "tank.depth"),
+    ("sway_section", ["tank.depth=0.51", "resolution.dx=0.02"], "tank.depth"),
+])
+def test_a_length_off_the_lattice_is_refused_by_name(scene, overrides, field):
+    """Fluid particles fill whole cells from the wall lines: a depth of 16.67 spacings put the
+    still-water surface 1 cm high (dx = 0.03 in 0.5 m), and a tank 0.5 spacings longer left a gap
+    of 1.33 dx at the far wall, which nothing reported."""
+    from solver.scenes import build_scene
+
+    with pytest.raises(ConfigError, match=f"^scene field '{re.escape(field)}': must be a whole multiple of resolution.dx"):
+        build_scene(load_config(scene, overrides))

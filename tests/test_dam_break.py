@@ -54,19 +54,19 @@ def test_collapse_with_shifting_stays_in_the_box(run_scene):
 
 def test_only_the_walls_the_column_wets_start_hydrostatic():
     """DBC dummies gain density only from fluid neighbours and never fall below rho0: a dry floor
-    built with the column's hydrostatic density (4966-5212 Pa under the default column) would
+    built with the column's hydrostatic density (4966-5212 Pa under the default column at dx = 0.02) would
     hold that pressure until the surge arrived. Dry walls start at rho0; the floor under the
     column and the wall behind it at the column's hydrostatic density."""
     from solver.geometry import hydrostatic_density
     from solver.particles import BOUNDARY
     from solver.scenes import build_scene, load_config
 
-    scene = build_scene(load_config("dam_break", ["resolution.dx=0.02"]))
+    scene = build_scene(load_config("dam_break", ["resolution.dx=0.025"]))
     cfg, p = scene.config, scene.particles
     walls = p.kind == BOUNDARY
     dry = walls & (p.x > cfg.column.width)
     wet = walls & (p.x < cfg.column.width) & (p.z < cfg.column.height)
-    assert dry.sum() > 100 and wet.sum() > 100
+    assert dry.sum() > 100 and wet.sum() > 50
     assert np.all(p.rho[dry] == cfg.fluid.density)
     np.testing.assert_array_equal(p.rho[wet], hydrostatic_density(p.z[wet], cfg.column.height, cfg.fluid.density, cfg.fluid.gravity, scene.sound_speed))
     assert p.rho[wet].min() > cfg.fluid.density

@@ -14,7 +14,7 @@ from typing import Callable
 import numpy as np
 
 from ..config import REQUIRED, ConfigError, Field, Section
-from ..geometry import box_walls, hydrostatic_density
+from ..geometry import box_walls, hydrostatic_density, lattice_count
 from ..kernels import KERNEL_IDS
 from ..particles import BOUNDARY, FIXED_WALL_GROUP, FLUID, FLUID_GROUP, ParticleSet, make_particles
 from ..probes import INTERPOLATIONS
@@ -241,6 +241,19 @@ def require_particle_budget(area: float, dx: float):
     n = area / dx / dx  # not dx * dx: that underflows to 0 for absurd dx
     if n > MAX_PARTICLES:
         raise ConfigError("resolution.dx", f"gives about {n:.3g} particles, more than {MAX_PARTICLES:,}; use dx >= {(area / MAX_PARTICLES) ** 0.5:.3g} m")
+
+
+def require_on_lattice(field_path: str, length: float, dx: float, why: str = "so the water and the walls fill whole cells") -> int:
+    """Cells of side dx in ``length``, which must be a whole number of them: fluid particles sit
+    at cell centres from a wall line, so a length off the lattice leaves a gap of part of a cell
+    at the far wall, or a surface off its nominal level (dx = 0.03 in a 0.5 m depth put it 1 cm
+    high, which the hydrostatic state and the gauges' zero do not know)."""
+    lattice_count(length, dx)  # refuses an absurd resolution.dx by name before round() overflows
+    n = length / dx
+    if abs(n - round(n)) > 1e-6 * max(1.0, n) or round(n) < 1:
+        whole = max(round(n), 1)
+        raise ConfigError(field_path, f"must be a whole multiple of resolution.dx = {dx:g} m {why}, got {length:g} m ({n:.4g} dx); use dx = {length / whole:.6g} m or a length of {whole * dx:.6g} m")
+    return int(round(n))
 
 
 def require_resolved(field_path: str, length: float, dx: float, minimum_cells: int, what: str):

@@ -8,7 +8,7 @@ recorded; Martin & Moyce scale them by a and time by sqrt(a / (2 g)).
 from ..config import ConfigError, Field, with_defaults
 from ..geometry import fill_rectangle
 from ..particles import FLUID
-from .common import Diagnostic, Scene, closed_tank_particles, common_schema, probe_layout, require_particle_budget, require_resolved, sound_speed
+from .common import Diagnostic, Scene, closed_tank_particles, common_schema, probe_layout, require_on_lattice, require_particle_budget, require_resolved, sound_speed
 
 NAME = "dam_break"
 SUMMARY = "water column collapsing in a box; surge front and column height against time"
@@ -42,6 +42,8 @@ def build(cfg) -> Scene:
     require_particle_budget((box.length + 6 * dx) * box.height, dx)
     require_resolved("column.width", col.width, dx, 4, "the column width")
     require_resolved("column.height", col.height, dx, 4, "the column height")
+    for key, value in (("column.width", col.width), ("column.height", col.height), ("box.length", box.length)):
+        require_on_lattice(key, value, dx)
     if col.width >= box.length:
         raise ConfigError("column.width", f"must be below box.length = {box.length:g} m, got {col.width:g}")
     if box.height < col.height:

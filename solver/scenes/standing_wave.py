@@ -17,7 +17,7 @@ import math
 import numpy as np
 
 from ..config import ConfigError, Field, with_defaults
-from .common import Scene, closed_tank_particles, common_schema, probe_layout, require_particle_budget, require_resolved, sound_speed
+from .common import Scene, closed_tank_particles, common_schema, probe_layout, require_on_lattice, require_particle_budget, require_resolved, sound_speed
 
 NAME = "standing_wave"
 SUMMARY = "sloshing mode of a closed tank from a cosine surface; period against omega^2 = g k tanh(kd)"
@@ -53,6 +53,8 @@ def build(cfg) -> Scene:
     require_particle_budget((tank.length + 6 * dx) * tank.height, dx)
     require_resolved("tank.depth", tank.depth, dx, 4, "the water depth")
     require_resolved("tank.length", tank.length / wave.mode, dx, 8, "half a wavelength (tank.length / wave.mode)")
+    require_on_lattice("tank.depth", tank.depth, dx)
+    require_on_lattice("tank.length", tank.length, dx)
     if wave.amplitude >= 0.5 * tank.depth:
         raise ConfigError("wave.amplitude", f"must be below half the depth ({0.5 * tank.depth:g} m) for a small-amplitude sloshing test, got {wave.amplitude:g}")
     if tank.height <= tank.depth + 2 * wave.amplitude:

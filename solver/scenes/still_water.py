@@ -5,7 +5,7 @@ The tank's walls are three layers of fixed dummy particles; the water starts hyd
 """
 
 from ..config import Field, with_defaults
-from .common import Scene, closed_tank_particles, common_schema, probe_layout, require_particle_budget, require_resolved, sound_speed
+from .common import Scene, closed_tank_particles, common_schema, probe_layout, require_on_lattice, require_particle_budget, require_resolved, sound_speed
 
 NAME = "still_water"
 SUMMARY = "hydrostatic tank: water at rest must stay at rest with p = rho g |z|"
@@ -41,6 +41,8 @@ def build(cfg) -> Scene:
     require_particle_budget((tank.length + 6 * dx) * tank.height, dx)
     require_resolved("tank.depth", tank.depth, dx, 4, "the water depth")
     require_resolved("tank.length", tank.length, dx, 4, "the tank length")
+    require_on_lattice("tank.depth", tank.depth, dx)
+    require_on_lattice("tank.length", tank.length, dx)
     if tank.height <= tank.depth:
         from ..config import ConfigError
 

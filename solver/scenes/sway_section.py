@@ -37,7 +37,7 @@ from ..geometry import box_walls, fill_rectangle, hydrostatic_density, lattice_b
 from ..motion import PrescribedMotion, RampedSine
 from ..particles import BOUNDARY, FIXED_WALL_GROUP, FLUID, FLUID_GROUP, ParticleSet, make_particles
 from ..wave_theory import wavenumber
-from .common import BodySurface, Diagnostic, ProbePoint, Scene, common_schema, probe_layout, require_particle_budget, require_resolved, sound_speed
+from .common import BodySurface, Diagnostic, ProbePoint, Scene, common_schema, probe_layout, require_on_lattice, require_particle_budget, require_resolved, sound_speed
 
 NAME = "sway_section"
 SUMMARY = "floating rectangular or semicircular section in forced sway on calm water; sway force for added mass and damping"
@@ -97,14 +97,6 @@ def sway_frequency(cfg) -> float:
     return m.omega_prime / math.sqrt(cfg.section.beam / (2.0 * g))
 
 
-def _on_lattice(key: str, value: float, dx: float) -> int:
-    lattice_count(value, dx)  # refuses an absurd resolution.dx by name before round() overflows
-    n = value / dx
-    if abs(n - round(n)) > 1e-6 * max(1.0, n) or round(n) < 1:
-        raise ConfigError(key, f"must be a whole multiple of resolution.dx = {dx:g} m so the section's faces lie on the lattice, got {value:g} m ({n:.4g} dx)")
-    return int(round(n))
-
-
 def _inside_section(x, z, half_beam, draft, semicircle):
     """Points inside the section (a rectangle, or a semicircle of radius half_beam below z = 0),
     which above the still-water level continues as the rectangle |x| < half_beam."""
@@ -123,10 +115,11 @@ def build(cfg) -> Scene:
     wavelength = 2.0 * math.pi / k
     amplitude = cfg.motion.amplitude
 
-    half_beam_cells = _on_lattice("section.beam", 0.5 * sec.beam, dx)
-    draft_cells = _on_lattice("section.draft", sec.draft, dx)
-    freeboard_cells = _on_lattice("section.freeboard", sec.freeboard, dx)
+    half_beam_cells = require_on_lattice("section.beam", 0.5 * sec.beam, dx, "so the section's faces lie on the lattice")
+    draft_cells = require_on_lattice("section.draft", sec.draft, dx, "so the section's faces lie on the lattice")
+    freeboard_cells = require_on_lattice("section.freeboard", sec.freeboard, dx, "so the section's faces lie on the lattice")
     half_beam, draft, freeboard = half_beam_cells * dx, draft_cells * dx, freeboard_cells * dx
+    require_on_lattice("tank.depth", d, dx, "so the top particle row lies dx/2 under the still-water level")
     semicircle = sec.shape == "semicircle"
     if semicircle and draft_cells != half_beam_cells:
         raise ConfigError("section.draft", f"must equal half the beam for a semicircle (radius B/2 = {half_beam:g} m), got {draft:g} m")

@@ -36,7 +36,7 @@ from ..geometry import fill_rectangle, hydrostatic_density, lattice_count
 from ..motion import PrescribedMotion, RampedSine
 from ..particles import BOUNDARY, FIXED_WALL_GROUP, FLUID, FLUID_GROUP, ParticleSet, make_particles
 from ..wave_theory import group_velocity, piston_height_to_stroke, wavenumber
-from .common import Diagnostic, ProbePoint, Scene, common_schema, probe_layout, require_particle_budget, require_resolved, sound_speed
+from .common import Diagnostic, ProbePoint, Scene, common_schema, probe_layout, require_on_lattice, require_particle_budget, require_resolved, sound_speed
 
 NAME = "wave_tank"
 SUMMARY = "regular waves from a piston paddle into a damping layer; gauges against linear wavemaker theory"
@@ -152,6 +152,9 @@ def build(cfg) -> Scene:
     # a wavelength the lattice cannot resolve is the first thing wrong with such a wave, before
     # the stroke it needs (named after the field that set it)
     require_resolved("tank.depth", d, dx, 4, "the water depth")
+    require_on_lattice("tank.depth", d, dx, "so the top particle row lies dx/2 under the still-water level")
+    if tank.length is not None:
+        require_on_lattice("tank.length", tank.length, dx, "so the end wall lies on the lattice")
     require_resolved("wave.period" if cfg.wave.period is not None else "wave.kd", wavelength, dx, 10, "a wavelength")
 
     # The paddle sweeps 0 <= |x| <= S/2: generated and listed probes must lie downstream of it,
