@@ -129,7 +129,7 @@ def _cmd_run(args) -> int:
             return _error("--resume: the scene differs from the checkpointed run's; give the same scene file and --set options")
         for stale in out.parent.glob(f".{out.name}.tmp-*"):  # left by the run that was killed
             stale.unlink(missing_ok=True)
-        writer = RunWriter.reopen(out, scene, series, resume["data_path"], int(resume["writer_samples"]), int(resume["writer_snapshots"]), fields=integrator_class.snapshot_variables)
+        writer = RunWriter.reopen(out, scene, series, resume["data_path"], int(resume["writer_samples"]), int(resume["writer_snapshots"]), fields=integrator_class.snapshot_variables, command=command)
     else:
         writer = RunWriter(out, scene, series, command=command, fields=integrator_class.snapshot_variables)
     # SIGTERM (a batch scheduler's time limit, a cancelled job) stops the run as Ctrl-C does: the

@@ -172,8 +172,9 @@ class RunWriter:
         self.ds.sync()
 
     @classmethod
-    def reopen(cls, path, scene, series, data_copy, n_samples: int, n_snapshots: int, fields: dict | None = None):
-        """Continue the output of a checkpointed run from its saved copy."""
+    def reopen(cls, path, scene, series, data_copy, n_samples: int, n_snapshots: int, fields: dict | None = None, command: str = ""):
+        """Continue the output of a checkpointed run from its saved copy; ``command`` (the
+        resuming command line) is recorded next to the time of the resume."""
         self = cls.__new__(cls)
         self.path = Path(path)
         self.tmp = self.path.with_name(f".{self.path.name}.tmp-{os.getpid()}")
@@ -182,6 +183,7 @@ class RunWriter:
         shutil.copyfile(data_copy, self.tmp)
         self.ds = netCDF4.Dataset(self.tmp, "a")
         self.ds.resumed_at = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
+        self.ds.resumed_by = command
         return self
 
     @property

@@ -268,7 +268,7 @@ def test_killed_and_resumed_run_equals_uninterrupted(tmp_path, scene, extra):
     assert a.sizes == b.sizes
     for name in a.data_vars:
         np.testing.assert_array_equal(a[name].values, b[name].values, err_msg=name)
-    assert b.attrs["status"] == "ok" and "resumed_at" in b.attrs
+    assert b.attrs["status"] == "ok" and "resumed_at" in b.attrs and b.attrs["resumed_by"].endswith("--resume")
     assert b.attrs["n_steps"] == a.attrs["n_steps"]
     # the resumed segment took less than the whole uninterrupted loop plus a minute's slack
     assert earlier + HOUR < b.attrs["wall_time_loop_s"] < earlier + HOUR + a.attrs["wall_time_loop_s"] + 60.0
