@@ -55,6 +55,7 @@ CASES = [
     ("scene: sway_section\nsection: {draft: 0.48}\n", [], ["section.draft", "of water under the section"]),
     ("scene: sway_section\ntank: {gap_wavelengths: 0.01}\nstations: {gauges_wavelengths: []}\n", [], ["tank.gap_wavelengths", "reach of its motion and kernel support"]),
     ("scene: sway_section\n", ["resolution.dx=1e-320"], ["resolution.dx", "spacings along"]),
+    ("scene: sway_section\nprobes:\n  pressure: [{name: in_body, x: 0.0, z: -0.05}]\n", [], ["probes.pressure[0]", "where the section sweeps"]),
 ]
 
 

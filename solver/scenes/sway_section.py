@@ -139,6 +139,10 @@ def build(cfg) -> Scene:
     half_length = lattice_count(half_beam + gap + damping_length, dx) * dx
     stations = [float(s) for s in cfg.stations.gauges_wavelengths]
     damping_start = half_length - damping_length
+    for kind in ("pressure", "velocity"):  # a point probe needs fluid around it, not the body
+        for i, point in enumerate(getattr(cfg.probes, kind)):
+            if abs(point.x) < half_beam + amplitude and point.z > -draft:
+                raise ConfigError(f"probes.{kind}[{i}]", f"({point.x:g}, {point.z:g}) m lies where the section sweeps (|x| < B/2 + a = {half_beam + amplitude:.4g} m above its keel at z = {-draft:g} m); move it into the water")
     sweep = half_beam + amplitude + 2.0 * h  # the section's kernel support at its farthest
     if sweep >= damping_start:
         raise ConfigError("tank.gap_wavelengths", f"leaves the damping layer {damping_start - half_beam:.4g} m from the section's side, inside the reach of its motion and kernel support, a + 2h = {sweep - half_beam:.4g} m; increase it")
