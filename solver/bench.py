@@ -30,13 +30,19 @@ VARIANTS = {
 }
 
 
+def _on_the_column_lattice(dx: float) -> float:
+    """The spacing nearest ``dx`` that divides the column's 0.25 m (and so its 0.5 m and the
+    box's 1.25 m): the scene refuses lengths off the lattice."""
+    return 0.25 / max(4, round(0.25 / dx))
+
+
 def _scene(n_target: int, solver: str):
     # fluid column 0.25 m x 0.5 m in a 1.25 m box: total count ~ fluid + 3 wall layers
-    dx = math.sqrt(0.125 / n_target)
+    dx = _on_the_column_lattice(math.sqrt(0.125 / n_target))
     for _ in range(3):
-        scene = build_scene(load_config("dam_break", [*VARIANTS[solver], f"resolution.dx={dx}"]))
-        dx *= math.sqrt(scene.particles.n / n_target)
-    return build_scene(load_config("dam_break", [*VARIANTS[solver], f"resolution.dx={dx}"]))
+        scene = build_scene(load_config("dam_break", [*VARIANTS[solver], f"resolution.dx={dx!r}"]))
+        dx = _on_the_column_lattice(dx * math.sqrt(scene.particles.n / n_target))
+    return build_scene(load_config("dam_break", [*VARIANTS[solver], f"resolution.dx={dx!r}"]))
 
 
 def measure(n_target: int, threads: int, steps: int | None, solver: str = "wcsph") -> dict:
