@@ -428,5 +428,7 @@ def test_no_particle_outruns_the_neighbour_lists_skin_when_steps_are_cut_for_sam
         t += integrator.step(t, next_sample)
         if t >= next_sample - 1e-12:
             next_sample = next_time_on_grid(t, interval)
-        worst = max(worst, nl.moved(p) / (0.5 * nl.skin))
+        moved = nl.moved(p) / (0.5 * nl.skin)
+        assert np.isfinite(moved), t  # max() would drop a NaN, and no health check runs here
+        worst = max(worst, moved)
     assert worst <= 1.0

@@ -50,9 +50,12 @@ def test_vortex_keeps_rotating_without_background_pressure():
     assert core_angular_velocity_after(0.3, "fluid.gravity=0.01", "wcsph.sound_speed_factor=100", "wcsph.pressure_gradient=symmetric") == pytest.approx(OMEGA, rel=0.02)
 
 
-@pytest.mark.xfail(strict=True, reason="lattice shear stiffness under hydrostatic pressure: the core reverses (-1.7 rad/s at 0.2 s)")
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason="lattice shear stiffness under hydrostatic pressure: the core reverses (-1.7 rad/s at 0.2 s)")
 def test_vortex_keeps_rotating_under_hydrostatic_pressure():
-    assert core_angular_velocity_after(0.2, "wcsph.pressure_gradient=symmetric") == pytest.approx(OMEGA, rel=0.1)
+    turning = core_angular_velocity_after(0.2, "wcsph.pressure_gradient=symmetric")
+    if not -0.5 * OMEGA > turning > -1.5 * OMEGA:  # the documented failure, not any failure (an xfail takes every AssertionError)
+        raise ValueError(f"the core turns at {turning!r} rad/s, not the documented reversal (-1.7 rad/s)")
+    assert turning == pytest.approx(OMEGA, rel=0.1)
 
 
 def test_hydrostatic_split_keeps_the_vortex_turning():

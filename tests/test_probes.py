@@ -96,10 +96,12 @@ def test_still_lattice_shifted_up_reads_the_offset(offset):
     assert np.max(np.abs(eta - offset)) < FLAT_TOL, (eta - offset) / DX
 
 
-@pytest.mark.xfail(strict=True, reason="known limitation: within ~1.5 dx of a wall the fluid-only kernel sum is cut off sideways (dummies are not counted), so S reaches 1/2 too low; measured -0.068 dx at dx, -0.29 dx at dx/2, -1.64 dx at the wall line")
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason="known limitation: within ~1.5 dx of a wall the fluid-only kernel sum is cut off sideways (dummies are not counted), so S reaches 1/2 too low; measured -0.068 dx at dx, -0.29 dx at dx/2, -1.64 dx at the wall line")
 def test_gauge_reads_low_within_a_kernel_width_of_a_wall():
     p = tank(with_walls=True)
     eta = gauges(p, built(p), np.array([0.0, 0.5, 1.0, 39.0, 39.5, 40.0]) * DX)
+    if not (np.isfinite(eta).all() and -2.0 * DX < eta.min() < -0.05 * DX):  # the documented failure, not any failure
+        raise ValueError(f"the gauges near the walls read {eta / DX} dx, not the documented -0.068 to -1.64 dx")
     assert np.max(np.abs(eta)) < FLAT_TOL, eta / DX
 
 

@@ -299,6 +299,15 @@ def test_health_check_catches_density_out_of_bounds():
     p.x[np.flatnonzero(p.kind == 0)[0]] = 1e3
     with pytest.raises(HealthError, match="escaped"):
         check_health(p, scene.bounds, 0.0, scene.rho0)
+    p.x[np.flatnonzero(p.kind == 0)[0]] = 0.5
+    check_health(p, scene.bounds, 0.0, scene.rho0)
+    # a NaN passes every comparison above (each is False): only the finiteness check sees it
+    for field in ("x", "u", "rho", "p"):
+        value = getattr(p, field)[3]
+        getattr(p, field)[3] = np.nan
+        with pytest.raises(HealthError, match="non-finite"):
+            check_health(p, scene.bounds, 0.0, scene.rho0)
+        getattr(p, field)[3] = value
 
 
 @pytest.mark.parametrize("t, interval, expected", [(0.0, 0.1, 0.1), (0.3, 0.1, 0.4), (0.29999999999, 0.1, 0.4), (0.2999, 0.1, 0.3), (7.0, 1.0, 8.0)])

@@ -129,7 +129,7 @@ def test_gradient_correction_meets_two_percent_with_the_default_kernel(corrected
     assert fit.decay_per_period < 0.22  # measured 18.7% (uncorrected 24.2%)
 
 
-@pytest.mark.xfail(strict=True, reason="issue #2 asks for 2%; measured -7.5% with the default quartic at h = 1.3 dx and a/dx = 0.5 (module docstring)")
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason="issue #2 asks for 2%; measured -7.5% with the default quartic at h = 1.3 dx and a/dx = 0.5 (module docstring)")
 def test_period_within_two_percent_of_linear_theory(sloshing):
     _, _, fit = sloshing
     assert abs(fit.period / linear_period(1.0, 0.5) - 1.0) < 0.02

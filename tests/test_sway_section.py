@@ -245,14 +245,14 @@ def test_isph_semicircle_completes_with_its_damping_and_surface_force(isph_semic
     assert min(abs(r.b22_error), abs(r.b22_error_experiment)) < 0.17, (r.b22_prime, r.b22_error, r.b22_error_experiment)
 
 
-@pytest.mark.xfail(strict=True, reason=SEMICIRCLE_WINDOW_REGRESSION)
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason=SEMICIRCLE_WINDOW_REGRESSION)
 def test_isph_semicircle_radiates_the_potential_flow_wave(isph_semicircle):
     """ISPH's radiated wave off the semicircle at omega' = 1, measured -2.6% (+0.3% with
     isph.consistent_operators false); 10% as for the rectangle."""
     assert abs(isph_semicircle.radiated_error) < 0.10
 
 
-@pytest.mark.xfail(strict=True, reason=SEMICIRCLE_WINDOW_REGRESSION)
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason=SEMICIRCLE_WINDOW_REGRESSION)
 def test_isph_semicircle_force_matches_potential_flow_and_vugts(isph_semicircle):
     """ISPH's force on the semicircle is the surface pressure integral over its staircase
     (solver.body_force), measured at omega' = 1, R/dx = 5: amplitude +5.9%, phase -1.0 deg against
@@ -321,8 +321,10 @@ def test_wcsph_sway_force_is_within_its_coarse_resolution_error(wcsph_sway):
     assert abs(r.force_phase_error_deg) < 10.0
 
 
-@pytest.mark.xfail(strict=True, reason="WCSPH quartic h = 1.3 dx: radiated wave -39% at T/dx = 5 (-36% at 10), against ISPH's -6.0% on the same scene")
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason="WCSPH quartic h = 1.3 dx: radiated wave -39% at T/dx = 5 (-36% at 10), against ISPH's -6.0% on the same scene")
 def test_wcsph_radiates_the_potential_flow_wave(wcsph_sway):
+    if not -0.5 < wcsph_sway.radiated_error < -0.25:  # the documented failure, not any failure
+        raise ValueError(f"radiated error {wcsph_sway.radiated_error!r}, not the documented -39%")
     assert abs(wcsph_sway.radiated_error) < 0.10
 
 

@@ -146,6 +146,7 @@ def test_fitted_rows_carry_both_standard_errors(tmp_path):
     ds["elevation"] = ds.elevation + noise
     ds.to_netcdf(tmp_path / "noisy.nc")
     gauges = compare(tmp_path / "noisy.nc").query("quantity == 'elevation' and harmonic == 1").dropna(subset=["amplitude"])
+    assert len(gauges) == 3  # every gauge with a window was fitted (an empty table would pass the next line)
     assert (gauges.amplitude_stderr_correlated > 1.5 * gauges.amplitude_stderr).all(), gauges[["amplitude_stderr", "amplitude_stderr_correlated"]]
 
 

@@ -269,7 +269,7 @@ def test_isph_velocity_under_the_gauge_follows_theory(isph_tank):
     assert (rows.phase_error_deg.abs() < 10.0).all(), rows.phase_error_deg.tolist()
 
 
-@pytest.mark.xfail(strict=True, reason="WCSPH with the default quartic at h = 1.3 dx loses height: -23.1% at x = L/2 on this coarse tank; see README")
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason="WCSPH with the default quartic at h = 1.3 dx loses height: -23.1% at x = L/2 on this coarse tank; see README")
 def test_wcsph_first_harmonic_height_within_10_percent(wcsph_tank):
     row = first_harmonic_elevation(wcsph_tank)
     assert abs(row.amplitude_error) < 0.10, row.amplitude_error
@@ -463,7 +463,7 @@ def isph_packet_growth(tmp_path_factory):
     return {cfl: packet_energy_growth_per_period(tmp_path_factory, "isph", cfl) for cfl in (0.2, 0.05)}
 
 
-@pytest.mark.xfail(strict=True, reason="ISPH's waves gain energy as they travel: +6.4% per period at the default CFL 0.2, +3.1% at 0.05 (+15.7%, +9.2% with isph.consistent_operators false; issue #4, README)")
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason="ISPH's waves gain energy as they travel: +6.4% per period at the default CFL 0.2, +3.1% at 0.05 (+15.7%, +9.2% with isph.consistent_operators false; issue #4, README)")
 def test_isph_wave_packet_keeps_its_energy(isph_packet_growth):
     """Inviscid linear theory: 0. Tolerance 1.5% per period, what issue #4's 3% height target
     over the two wavelengths to its farthest gauge allows (a deep-water wave takes two periods to
