@@ -44,7 +44,8 @@ def _spread(values: np.ndarray, angle: bool) -> dict:
 def summarise(members: pd.DataFrame) -> pd.DataFrame:
     """One row per grid point of the comparison rows ``members`` (``compare_sway`` rows, ISPH
     runs with their ``amg_seed``): member and failure counts, the seeds, and mean, sample standard
-    deviation, minimum and maximum of each of ``QUANTITIES`` over the members that completed."""
+    deviation, minimum and maximum of each of ``QUANTITIES`` over the members that completed and
+    have that value (``<quantity>_n`` of them)."""
     missing = [c for c in GRID_KEYS + QUANTITIES + ["amg_seed", "status", "run", "a22_prime_theory", "b22_prime_theory", "wall_time_loop_s"] if c not in members]
     if missing:
         raise ValueError(f"ensemble members need the sway comparison's columns; missing: {', '.join(missing)}")
@@ -67,7 +68,11 @@ def summarise(members: pd.DataFrame) -> pd.DataFrame:
         )
         for quantity in QUANTITIES:
             values = ok[quantity].to_numpy(dtype=float)
-            for stat, value in _spread(values[np.isfinite(values)], quantity in ANGLES).items():
+            finite = values[np.isfinite(values)]
+            # a completed member without this value (no window for its fit) is left out of the
+            # statistics, and the count says over how many members they are
+            row[f"{quantity}_n"] = int(finite.size)
+            for stat, value in _spread(finite, quantity in ANGLES).items():
                 row[f"{quantity}_{stat}"] = value
         row["wall_time_loop_s_mean"] = float(ok.wall_time_loop_s.mean()) if len(ok) else np.nan
         rows.append(row)

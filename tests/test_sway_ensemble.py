@@ -47,6 +47,17 @@ def test_failed_members_are_counted_not_averaged():
     assert e.force_phase_error_deg_mean == pytest.approx(-20.0)
 
 
+def test_a_completed_member_without_a_value_is_counted_out_of_it():
+    """A member that completed but has no fitted value (e.g. no window for its radiated wave) is
+    left out of that quantity's statistics, and the count says so: the mean of one member must
+    not read as an ensemble's."""
+    rows = members([-10.0, -20.0, -30.0])
+    rows.loc[[1, 2], "radiated_amplitude_ratio"] = np.nan
+    e = summarise(rows).iloc[0]
+    assert e.n_failed == 0 and e.radiated_amplitude_ratio_n == 1 and e.a22_prime_n == 3
+    assert e.radiated_amplitude_ratio_mean == pytest.approx(1.0)
+
+
 def test_grid_points_are_separate_ensembles():
     table = summarise(pd.concat([members([-10.0, -12.0], omega_prime=0.6), members([-1.0, -3.0], omega_prime=1.0)], ignore_index=True))
     assert list(table.omega_prime) == [0.6, 1.0] and list(table.force_phase_error_deg_mean.round(9)) == [-11.0, -2.0]
