@@ -91,6 +91,9 @@ def accuracy_table(still: list[Path], slosh: list[Path], out: Path) -> None:
             signal = ds.elevation.isel(gauge=0).values - ds.elevation.isel(gauge=1).values
             fit = fit_damped_oscillation(ds.time.values, signal)
             common = dict(scene="standing_wave", solver=_solver(ds), reference="omega^2 = g k tanh(kd)", wall_time_s=ds.attrs["wall_time_loop_s"], n_particles=int(ds.attrs["n_particles"]), steps=int(ds.attrs["n_steps"]))
+            # the damped period 2 pi / omega of the fit against inviscid theory: the undamped one,
+            # 2 pi / hypot(omega, gamma), is shorter by 1.2e-5 at 3% decay per period and 9.5e-4
+            # at 24% (WCSPH's quartic), a tenth of a point at most on the error
             rows.append(dict(quantity="period / linear - 1", value=fit.period / period - 1, **common))
             rows.append(dict(quantity="amplitude decay per period", value=fit.decay_per_period, **common))
     write_csv(pd.DataFrame(rows), out)

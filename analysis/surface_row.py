@@ -12,9 +12,12 @@ propagating mode (``analysis.wavemaker``), the wave height is::
     omega^2 = g k' tanh(k' d'),
 
 against 4 sinh^2(kd) / (sinh 2kd + 2kd) with omega^2 = g k tanh(kd) for the continuum. Both
-corrections are first order in dx: the height is k s coth(kd) high in the first factor and
-slightly low in the second, and the wavenumber is high by the depth change (a phase lag that
-grows along the tank, largest in shallow water). Limits (``tests/test_surface_row.py``): shallow
+corrections are first order in dx: the height is k' s coth(k' d') high through the second
+factor and low through the first, the shallower tank's piston factor, which takes back about
+half of that in shallow water (d/dx = 20: -1.29 / -1.38 / -1.48 / -0.78% against +2.64 / +2.86 /
++4.19 / +6.36% at kd = 0.3 / 0.6 / 1.5 / 2.5, together +1.31 / +1.43 / +2.65 / +5.53%); and
+the wavenumber is high by the depth change (a phase lag that grows along the tank, largest in
+shallow water). Limits (``tests/test_surface_row.py``): shallow
 water, H/S -> k' d, so the height ratio -> sqrt(d / d'); deep water, ratio -> 1 + k s.
 
 This is a model of the discretisation, not a correction applied anywhere: the README compares it
