@@ -294,9 +294,11 @@ def test_ring_disc_flags_outer_ring_with_radial_normals():
     r = np.hypot(x, z)
     outer = r > DISC_RADIUS - 0.5 * DX
     assert np.array_equal(flag == 1, outer)
-    # asked: within 10 degrees of radial; measured ~1e-6 degrees (rings are symmetric)
+    # asked: within 10 degrees of radial; measured 1.2e-6 degrees (rings are symmetric: what is
+    # left is the arc method's round-off), so 1e-4 catches a regression far below the 10
     err = angle_deg(nx[outer], nz[outer], x[outer], z[outer])
     assert err.max() < 10.0
+    assert err.max() < 1e-4
 
 
 def test_lattice_disc_flags_rim():
