@@ -1,6 +1,7 @@
 """Failures are written and marked, interrupts too, bad documents never give a traceback, and a
 run is reproducible."""
 
+import math
 import signal
 import subprocess
 import sys
@@ -220,6 +221,8 @@ def test_any_override_builds_or_fails_with_one_line(key, value):
         build_scene(load_config("still_water", [f"{key}={value!r}" if isinstance(value, str) else f"{key}={value}"]))
     except ConfigError as exc:
         assert "\n" not in str(exc)
+    else:  # what builds must at least be a number: no length, time or factor is NaN or infinite
+        assert not (isinstance(value, float) and not math.isfinite(value)), f"{key} = {value} built a scene"
 
 
 HOUR = 3600.0
