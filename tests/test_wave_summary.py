@@ -105,10 +105,10 @@ def test_one_missing_station_fails_its_target_although_the_others_meet_it():
 
 
 def test_summary_carries_the_surface_row_models_height_error():
-    from analysis.surface_row import surface_row_prediction
-
+    """The model's +0.89% at kd = 1, d/dx = 40 (README, "ISPH's excess height and the surface
+    row"), as a number: the same function on both sides would check only the wiring."""
     row, _ = verdict(run_table())
-    assert row.surface_row_model_height_error == surface_row_prediction(1.0, 40).height_error
+    assert row.surface_row_model_height_error == pytest.approx(0.008901, abs=1e-6)
 
 
 def test_the_worst_height_carries_its_own_gauges_standard_error():
