@@ -72,7 +72,6 @@ def step_energy_record(scene, t_end: float | None = None) -> pd.DataFrame:
     """Run ``scene`` (built, at its initial state) to ``t_end`` (default: its end time) and return
     one row per step. The scene's particles are left at the final state."""
     from solver.integrators import make_integrator
-    from solver.particles import FLUID
     from solver.timeloop import Sampler, check_health, next_time_on_grid
 
     cfg = scene.config
@@ -99,8 +98,11 @@ def step_energy_record(scene, t_end: float | None = None) -> pd.DataFrame:
     if hasattr(integrator, "projection_observer"):
         from .pressure_work import pressure_work_split
 
-        fluid = p.kind == FLUID
-        reference_level = float(p.z[fluid].max()) + 0.5 * scene.dx  # the still surface: the top cell edge
+        # the still surface: z = 0 in every scene but the dam break, whose column stands to its
+        # height (the top particles' cell edge is that only where the run starts flat; a standing
+        # wave started from its surface shape would put it an amplitude high)
+        column = getattr(scene.config, "column", None)
+        reference_level = float(column.height) if column is not None else 0.0
 
         def observe(volume, dt, divergence_l):
             nl = integrator.neighbours
