@@ -24,7 +24,9 @@ def test_collapse_to_T3(run_scene):
     # Ritter's shallow-water dam-break front, a + 2 sqrt(g H) t, bounds any real surge from
     # above (no friction, no vertical acceleration); Martin & Moyce's fronts lie below it.
     assert np.all(front <= A + 2 * math.sqrt(G * H) * t + dx)
-    # By T = 3 the front has advanced well beyond the column (Martin & Moyce: Z = x/a ~ 3.5).
+    # By T = 3 the front has advanced well beyond the column (Martin & Moyce: Z = x/a ~ 3.5;
+    # measured 3.774 at the default dx = 0.0125 m, 2026-12-23): 2.5 is a third short of that,
+    # which a front held back at the column (a wall, a stalled step) would not reach
     assert front[-1] / A > 2.5
     # Potential energy: the column's rho g a H^2 / 2, up to WCSPH's hydrostatic compression of
     # the particle masses (mean gH/c0^2 / 2 = 0.125% at c0 = 20 sqrt(gH); measured +0.083%).
