@@ -91,14 +91,18 @@ def test_sloshing_starts_as_linear_theory_and_stays_mode_one(sloshing):
     omega = 2 * math.pi / linear_period(1.0, 0.5)
     # velocity start: eta = -a cos(kx) sin(omega t); over the first tenth of a period the surface
     # follows linear theory within 15% (gauge resolution dx/4 = 5 mm is 70% of a; interpolation
-    # makes it sub-millimetre, see test_probes)
+    # makes it sub-millimetre, see test_probes). Measured 0.94% (2026-12-23), so 3% too: a start
+    # that is not linear theory's fails that
     early = (t > 0.02) & (t < 0.12)
     theory = -2 * 0.01 * math.cos(math.pi / 4) * np.sin(omega * t[early])
     assert np.max(np.abs(signal[early] - theory)) < 0.15 * np.max(np.abs(theory))
-    # the two gauges stay in antiphase (mode 1): correlation close to -1
+    assert np.max(np.abs(signal[early] - theory)) < 0.03 * np.max(np.abs(theory))
+    # the two gauges stay in antiphase (mode 1): correlation close to -1 (measured -0.980; what
+    # moves both gauges together, mode 4 or a drift of the mean level, raises it)
     g0, g1 = ds.elevation.sel(gauge=0).values, ds.elevation.sel(gauge=1).values
-    assert np.corrcoef(g0, g1)[0, 1] < -0.9
-    assert fit.residual_rms < 0.2 * abs(fit.amplitude)
+    assert np.corrcoef(g0, g1)[0, 1] < -0.95
+    # one damped mode describes the record: residual 2.5% of the amplitude measured, 8% allowed
+    assert fit.residual_rms < 0.08 * abs(fit.amplitude)
 
 
 def test_period_error_is_the_measured_lattice_stiffness(symmetric_sloshing):
