@@ -89,3 +89,21 @@ def test_openmp_threads_sleep_at_barriers_unless_the_environment_says_otherwise(
     assert done.returncode == 0, done.stderr[-2000:]
     assert f"OMP_WAIT_POLICY = '{libgomp_reads}'" in done.stderr
     assert xr.load_dataset(out).attrs["openmp_wait_policy"] == (policy or "PASSIVE")
+
+
+def test_the_recorded_command_runs_again_as_written(tmp_path):
+    """A --set value with spaces (a YAML list of probes) must come back whole from the run file's
+    ``command`` attribute: it is shell-quoted, not joined with spaces."""
+    import shlex
+    import subprocess
+    import sys
+
+    import xarray as xr
+
+    probe = "probes.pressure=[{name: deep, x: 0.5, z: -0.25}]"
+    out = tmp_path / "run.nc"
+    argv = ["run", "still_water", "-o", str(out), "--no-progress", "--threads", "1", "--set", "time.end=0.01", "--set", probe]
+    subprocess.run([sys.executable, "-m", "solver", *argv], check=True, capture_output=True)
+    with xr.open_dataset(out) as ds:
+        recorded = shlex.split(ds.attrs["command"])
+    assert recorded == ["python", "-m", "solver", *argv]
