@@ -248,7 +248,11 @@ def test_isph_semicircle_completes_with_its_damping_and_surface_force(isph_semic
 @pytest.mark.xfail(strict=True, raises=AssertionError, reason=SEMICIRCLE_WINDOW_REGRESSION)
 def test_isph_semicircle_radiates_the_potential_flow_wave(isph_semicircle):
     """ISPH's radiated wave off the semicircle at omega' = 1, measured -2.6% (+0.3% with
-    isph.consistent_operators false); 10% as for the rectangle."""
+    isph.consistent_operators false); 10% as for the rectangle. The documented failure first
+    (-14.6 to -14.9% in four builds that differ in round-off, 2026-12-23), so that a crash or a NaN
+    fails instead of passing as expected."""
+    if not -0.20 < isph_semicircle.radiated_error < -0.10:
+        raise ValueError(f"radiated error {isph_semicircle.radiated_error!r}, not the documented -14.7%")
     assert abs(isph_semicircle.radiated_error) < 0.10
 
 
@@ -264,8 +268,12 @@ def test_isph_semicircle_force_matches_potential_flow_and_vugts(isph_semicircle)
     so each coefficient must lie within 10% of one of them (the staircase's immersed area alone is
     1.9% over the circle's at R = 5 dx); phase within 5 deg. The surface estimate and b22' are
     checked in test_isph_semicircle_completes_with_its_damping_and_surface_force, which the window
-    still passes; the phase and a22' are what it costs."""
+    still passes; the phase and a22' are what it costs. The documented failure first (phase +5.9
+    to +8.0 deg in four builds that differ in round-off, 2026-12-23), so that a crash or a NaN
+    fails instead of passing as expected."""
     r = isph_semicircle
+    if not 2.0 < r.force_phase_error_deg < 15.0:
+        raise ValueError(f"force phase {r.force_phase_error_deg!r} deg, not the documented +5.6 to +8.3")
     assert abs(r.force_phase_error_deg) < 5.0
     errors = (r.a22_error, r.a22_error_experiment)  # against potential flow, Vugts
     assert min(abs(e) for e in errors) < 0.10, ("a22", r.a22_prime, errors)

@@ -209,13 +209,14 @@ def probe_layout(cfg: Section, bounds_fluid: tuple[float, float, float, float], 
     )
 
 
-def closed_tank_particles(cfg: Section, fluid_x, fluid_z, fluid_area, length, bottom, wall_top, surface_level, c0, wet_length=None):
-    """Fluid particles plus three layers of fixed dummy walls (bottom, both sides), hydrostatic.
+def closed_tank_particles(cfg: Section, fluid_x, fluid_z, fluid_area, length, bottom, wall_top, surface_level, c0):
+    """Fluid particles plus three layers of fixed dummy walls (bottom, both sides), hydrostatic
+    where the water touches them.
 
-    ``wet_length``: the water reaches from x = 0 to there only (the dam break's column); the
-    walls beyond it are dry and start at rho0. DBC dummies change density only through their
-    fluid neighbours and never fall below rho0, so a dry floor given the column's hydrostatic
-    density would keep rho g H (5 kPa under the default column) until the surge reached it."""
+    Where the water stops short of the far wall (the dam break's column), the walls beyond its
+    edge are dry and start at rho0: DBC dummies change density only through their fluid
+    neighbours and never fall below rho0, so a dry floor given the column's hydrostatic density
+    kept rho g H (5 kPa under the default column) until the surge reached it."""
     dx = cfg.resolution.dx
     rho0, g = cfg.fluid.density, cfg.fluid.gravity
     fluid = make_particles(
@@ -224,8 +225,9 @@ def closed_tank_particles(cfg: Section, fluid_x, fluid_z, fluid_area, length, bo
     )
     wx, wz = box_walls(0.0, length, bottom, wall_top, dx)
     wall_rho = hydrostatic_density(wz, surface_level, rho0, g, c0)
-    if wet_length is not None:
-        wall_rho = np.where(wx > wet_length, rho0, wall_rho)
+    water_edge = float(np.max(fluid_x)) + 0.5 * dx  # the last fluid column's cell edge
+    if water_edge < length - 0.5 * dx:
+        wall_rho = np.where(wx > water_edge, rho0, wall_rho)
     walls = make_particles(
         wx, wz, area=dx * dx,
         rho=wall_rho, kind=BOUNDARY, group=FIXED_WALL_GROUP,
@@ -248,12 +250,12 @@ def require_on_lattice(field_path: str, length: float, dx: float, why: str = "so
     at cell centres from a wall line, so a length off the lattice leaves a gap of part of a cell
     at the far wall, or a surface off its nominal level (dx = 0.03 in a 0.5 m depth put it 1 cm
     high, which the hydrostatic state and the gauges' zero do not know)."""
-    lattice_count(length, dx)  # refuses an absurd resolution.dx by name before round() overflows
+    cells = lattice_count(length, dx)  # refuses an absurd resolution.dx by name first
     n = length / dx
-    if abs(n - round(n)) > 1e-6 * max(1.0, n) or round(n) < 1:
-        whole = max(round(n), 1)
+    if abs(n - cells) > 1e-6 * max(1.0, n) or cells < 1:
+        whole = max(cells, 1)
         raise ConfigError(field_path, f"must be a whole multiple of resolution.dx = {dx:g} m {why}, got {length:g} m ({n:.4g} dx); use dx = {length / whole:.6g} m or a length of {whole * dx:.6g} m")
-    return int(round(n))
+    return cells
 
 
 def require_resolved(field_path: str, length: float, dx: float, minimum_cells: int, what: str):

@@ -51,7 +51,7 @@ def build(cfg) -> Scene:
     bottom = 0.0
     c0 = sound_speed(cfg, col.height)
     fx, fz = fill_rectangle(0.0, col.width, bottom, col.height, dx)
-    particles = closed_tank_particles(cfg, fx, fz, dx * dx, box.length, bottom, box.height, col.height, c0, wet_length=col.width)
+    particles = closed_tank_particles(cfg, fx, fz, dx * dx, box.length, bottom, box.height, col.height, c0)
     band = bottom + 2.0 * dx
 
     def front_position(p):

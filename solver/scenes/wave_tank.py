@@ -149,8 +149,8 @@ def build(cfg) -> Scene:
     if damping_start <= 0.0:
         raise ConfigError("damping.length", f"the damping layer ({damping_length:.4g} m) is longer than the tank ({length:.4g} m); lengthen tank.length or shorten the layer")
 
-    # a wavelength the lattice cannot resolve is the first thing wrong with such a wave, before
-    # the stroke it needs (named after the field that set it)
+    # the lattice before the stroke: a depth or a wavelength it cannot hold is the first thing
+    # wrong with such a tank (the wavelength named after the field that set it)
     require_resolved("tank.depth", d, dx, 4, "the water depth")
     require_on_lattice("tank.depth", d, dx, "so the top particle row lies dx/2 under the still-water level")
     if tank.length is not None:
