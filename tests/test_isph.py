@@ -339,7 +339,9 @@ def test_density_invariant_blend_keeps_still_water(tmp_path):
     ds = run(tmp_path, "still_water", "isph.density_invariant_blend=0.1", "output.snapshot_interval=2.0")
     ratio = ds.pressure.isel(time=-1).values / (RHO * G * -ds.pressure_probe_z.values)
     assert ds.attrs["status"] == "ok" and np.all(np.abs(ratio - 1.0) < 0.01), ratio
-    # the surface normals are in the snapshots: top row points up
+    # the surface normals are in the snapshots: top row points up. Median n_z of the 40 flagged
+    # particles measured 0.99998 (0.32 degrees off vertical; worst 0.950, 18 degrees), bound 0.99
+    # (8.1 degrees), kept: a physics run whose normals could shift with small code changes
     last = ds.isel(snapshot=-1)
     flagged = last.particle_free_surface.values == 1
     assert np.median(last.particle_surface_normal_z.values[flagged]) > 0.99

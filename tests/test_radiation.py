@@ -48,10 +48,13 @@ def test_damping_from_pressure_equals_radiated_energy_flux(omega_prime):
 
 
 def test_coefficients_converge_with_the_number_of_modes():
+    """100 against 400 modes at omega' = 1: relative change of a22' measured 3.05e-4 and of b22'
+    7.4e-6 (truncation error, far above round-off; the series is deterministic). Bounds tightened
+    to about 3x those, from 2e-3 -> 1e-3 and 2e-4 -> 2.5e-5."""
     coarse = nondimensional_rectangle(1.0, modes=100)
     fine = nondimensional_rectangle(1.0, modes=400)
-    assert coarse[0] == pytest.approx(fine[0], rel=2e-3)
-    assert coarse[1] == pytest.approx(fine[1], rel=2e-4)
+    assert coarse[0] == pytest.approx(fine[0], rel=1e-3)
+    assert coarse[1] == pytest.approx(fine[1], rel=2.5e-5)
 
 
 @pytest.mark.parametrize("bad", [dict(draft=5.0), dict(omega=0.0), dict(beam=-1.0), dict(depth=float("nan"))])

@@ -29,7 +29,9 @@ def test_record_takes_the_runs_own_steps_and_adds_up_to_its_sampled_energy(run_s
     np.testing.assert_allclose(np.cumsum(record["work_on_fluid"]), work_on_fluid(ds)[1:], rtol=0, atol=1e-9)
     excess = record["mechanical_energy_change"] - record["work_on_fluid"] - record["budget_change"]
     np.testing.assert_allclose(record["integration_excess"], excess, rtol=0, atol=1e-12)
-    # the first step flags the initial surface (from none); the still start keeps it
+    # the first step flags the initial surface (from none); the still start keeps it: measured 126
+    # flags set on step 1, then 0 changes over the other 29 steps (bound: fewer than the 30 steps;
+    # kept, a physics run whose flags could move with small code changes)
     assert record["surface_flag_changes"].iloc[0] > 0
     assert record["surface_flag_changes"].iloc[1:].sum() < len(record)
     lines = summary_lines(record)

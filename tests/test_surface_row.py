@@ -36,8 +36,9 @@ def test_is_dimensionless_and_first_order():
     b = surface_row_prediction(2.0, 40.0, depth=3.0)
     assert a.height_error == pytest.approx(b.height_error, rel=1e-9)
     c = surface_row_prediction(2.0, 80.0)
-    # halving dx halves the error to within its second-order part (a few per cent of it)
-    assert c.height_error == pytest.approx(a.height_error / 2.0, rel=0.03)
+    # halving dx halves the error to within its second-order part: measured 0.33% of it at kd = 2,
+    # d/dx = 40 -> 80 (deterministic closed form); bound tightened from 3% to 1% (about 3x)
+    assert c.height_error == pytest.approx(a.height_error / 2.0, rel=0.01)
     assert a.phase_error_deg_per_wavelength == pytest.approx(-360.0 * a.wavenumber_error)
 
 
