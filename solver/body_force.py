@@ -6,10 +6,11 @@ neighbours in the symmetric pair form,
     f_b = -sum_i m_b m_i (p_b + p_i) / (rho_b rho_i) grad_b W_bi,
 
 summed over the group. It is the pressure force WCSPH's momentum equation exchanges with the
-body, so the body and the fluid conserve momentum together, as long as the fluid's pressure term
-is the plain one: with ``wcsph.gradient_correction`` the fluid side of a fluid-dummy pair carries
-(L_i + I) / 2, which this sum does not, and the viscous exchange (artificial or laminar) is left
-out either way (the study's sway runs use neither correction nor laminar viscosity); for ISPH (whose fluid sees the renormalised
+body, so the body and the fluid conserve momentum together. With ``wcsph.gradient_correction``
+(the default since 2026-12-23) the pair term carries (L_i + L_b)/2 r_bi instead of r_bi, L the
+renormalisation matrices of the pressure term (identity on the dummies), and so does this sum
+(``correction``). The viscous exchange (artificial or laminar) is left out either way (the
+study's sway runs use no laminar viscosity); for ISPH (whose fluid sees the renormalised
 gradient instead) it is the standard dummy-particle estimate of the same surface integral
 (for a uniform pressure p on a wall of three layers the continuous form of the double sum gives
 p times the wetted length, because the kernel fraction on the fluid side of the face is 1/2).
@@ -18,7 +19,11 @@ On the particle lattice the double sum falls short of that by the lattice's kern
 moment (``solver.kernels.lattice_gradient_moment``, passed in by the caller: 2.25% for the quartic at h = 1.3 dx, 0.6% for
 Wendland C2 at 1.7 dx; the hydrostatic thrust on a tank wall measured -2.24% and -0.61% at
 d/dx = 12.5 to 50). The force is divided by that moment, which makes it exact for a uniform
-pressure on the lattice (measured: thrust within 0.02%).
+pressure on the lattice (measured: thrust within 0.02%). With the correction, a fluid particle
+next to the wall has a full support (its dummies count in M), so L_i = I / M there and the pair
+carries (1/M + 1)/2 of the plain term: the sum is short by (1 + M)/2 instead, and is divided by
+that (``pair_force_moment``; measured: thrust within 0.02% (quartic) and 0.04% (Wendland) at
+d/dx = 25, 0.005% and 0.01% at 50, against +1.17% and +0.35% divided by M).
 
 ``pressure`` is the pressure the pair term acts on: with WCSPH's hydrostatic split it is p minus
 the still-water reference rho0 g q(z). That reference depends on z alone, so its horizontal
@@ -47,13 +52,13 @@ import math
 import numba
 import numpy as np
 
-from .kernels import kernel_gradient_factor
+from .kernels import kernel_gradient_factor, lattice_gradient_moment
 from .particles import FLUID
 from .probes import wall_pressures
 
 
 @numba.njit(cache=True, parallel=True, fastmath={"reassoc", "contract"})
-def member_forces_x(members, x, z, pressure, rho, mass, kind, start, index, kernel, h, fx):
+def member_forces_x(members, x, z, pressure, rho, mass, kind, start, index, kernel, h, corrected, lxx, lxz, fx):
     support2 = 4.0 * h * h
     for k in numba.prange(members.shape[0]):
         b = members[k]
@@ -67,17 +72,29 @@ def member_forces_x(members, x, z, pressure, rho, mass, kind, start, index, kern
             r2 = dx * dx + dz * dz
             if r2 >= support2:
                 continue
-            sx -= mass[b] * mass[i] * (pressure[b] + pressure[i]) / (rho[b] * rho[i]) * kernel_gradient_factor(kernel, math.sqrt(r2), h) * dx
+            direction = dx
+            if corrected:  # the x row of (L_i + L_b)/2 applied to r_bi, as WCSPH's corrected pair term
+                direction = 0.5 * (lxx[i] + lxx[b]) * dx + 0.5 * (lxz[i] + lxz[b]) * dz
+            sx -= mass[b] * mass[i] * (pressure[b] + pressure[i]) / (rho[b] * rho[i]) * kernel_gradient_factor(kernel, math.sqrt(r2), h) * direction
         fx[k] = sx
 
 
-def group_force_x(particles, group: int, pressure, start, index, kernel: int, h: float, moment: float) -> float:
+def pair_force_moment(kernel: int, h_over_dx: float, corrected: bool) -> float:
+    """What the pair sum of a uniform pressure on the lattice falls short by: the kernel-gradient
+    moment M, or with the gradient correction (1 + M)/2 (module docstring)."""
+    moment = lattice_gradient_moment(kernel, h_over_dx)
+    return 0.5 * (1.0 + moment) if corrected else moment
+
+
+def group_force_x(particles, group: int, pressure, start, index, kernel: int, h: float, moment: float, correction=None) -> float:
     """Horizontal force in N per metre of span on the boundary particles of ``group``;
-    ``moment`` is ``lattice_gradient_moment(kernel, h / dx)``, a constant of the scene."""
+    ``moment`` is ``pair_force_moment(...)``, a constant of the scene, and ``correction`` the
+    (lxx, lxz) of the renormalisation matrices WCSPH's corrected pressure term uses (None: plain)."""
     p = particles
     members = np.flatnonzero(p.group == group)  # the particle order changes with every cell sort
     fx = np.zeros(members.shape[0])
-    member_forces_x(members, p.x, p.z, pressure, p.rho, p.mass, p.kind, start, index, kernel, h, fx)
+    lxx, lxz = correction if correction is not None else (np.ones(1), np.zeros(1))
+    member_forces_x(members, p.x, p.z, pressure, p.rho, p.mass, p.kind, start, index, kernel, h, correction is not None, lxx, lxz, fx)
     return float(fx.sum()) / moment
 
 

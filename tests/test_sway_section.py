@@ -75,12 +75,19 @@ def test_other_scenes_record_no_body_force():
 
 @pytest.mark.parametrize("kernel, h_over_dx", [("quartic", 1.3), ("wendland_c2", 1.7)])
 @pytest.mark.parametrize("dx", [0.02, 0.01])
-def test_body_force_is_the_hydrostatic_thrust_on_a_wall(kernel, h_over_dx, dx):
+@pytest.mark.parametrize("corrected", [False, True], ids=["plain", "corrected"])
+def test_body_force_is_the_hydrostatic_thrust_on_a_wall(kernel, h_over_dx, dx, corrected):
     """rho g d^2 / 2 on the end wall of the still-water tank at its initial hydrostatic state.
 
     Without the lattice-moment normalisation the pair sum is 2.24% (quartic, h = 1.3 dx) and
     0.61% (Wendland C2, 1.7 dx) short at any dx; with it, 0.02% at d/dx = 25 and 0.005% at 50.
-    The 0.1% allows for the surface row, where the kernel support is cut."""
+    With the pressure term's gradient correction the sum is short by (1 + M)/2 instead
+    (``pair_force_moment``): divided by it, 0.02% / 0.005% (quartic) and 0.04% / 0.01%
+    (Wendland); divided by M it read +1.17% and +0.35%. The 0.1% allows for the surface row,
+    where the kernel support is cut."""
+    from solver.body_force import pair_force_moment
+    from solver.renormalisation import renormalisation_matrices
+
     sc = build_scene(load_config("still_water", [f"resolution.dx={dx}", f"kernel={kernel}", f"resolution.h_over_dx={h_over_dx}"]))
     p = sc.particles
     wcsph.equation_of_state(p.rho, sc.rho0, sc.sound_speed, p.p)
@@ -88,9 +95,45 @@ def test_body_force_is_the_hydrostatic_thrust_on_a_wall(kernel, h_over_dx, dx):
     p.group[right_wall] = 7
     nl = VerletList(sc.h, 0.0)
     nl.build(p)
-    fx = group_force_x(p, 7, p.p, nl.start, nl.index, kernel_id(kernel), sc.h, lattice_gradient_moment(kernel_id(kernel), h_over_dx))
+    correction = None
+    if corrected:
+        lxx, lxz, lzz = np.ones(p.n), np.zeros(p.n), np.ones(p.n)
+        renormalisation_matrices(p.x, p.z, p.mass / p.rho, p.kind, nl.start, nl.index, kernel_id(kernel), sc.h, lxx, lxz, lzz, 0.6, 0.0)
+        correction = (lxx, lxz)
+    moment = pair_force_moment(kernel_id(kernel), h_over_dx, corrected)
+    assert moment == (0.5 * (1.0 + lattice_gradient_moment(kernel_id(kernel), h_over_dx)) if corrected else lattice_gradient_moment(kernel_id(kernel), h_over_dx))
+    fx = group_force_x(p, 7, p.p, nl.start, nl.index, kernel_id(kernel), sc.h, moment, correction)
     depth = sc.config.tank.depth
     assert fx == pytest.approx(0.5 * sc.rho0 * sc.gravity * depth**2, rel=1e-3)
+
+
+def test_pair_force_is_the_momentum_the_corrected_pressure_term_exchanges():
+    """With the gradient correction (the scene default), the pair force on a group is what the
+    solver's own pressure term puts on the group's dummies: the rates kernel's boundary forces
+    (``boundary_forces``, no viscosity), summed, to round-off, on a disordered lattice where L is
+    not I / M (measured: equal to the last bit). Without the correction in the pair sum it read
+    -1.7% (the fluid's side of every pair carries (L_i + I)/2)."""
+    from solver.integrators import WcsphIntegrator
+
+    sc = build_scene(load_config("still_water", ["resolution.dx=0.02", "fluid.viscosity=none"]))
+    assert sc.config.wcsph.gradient_correction  # the default this test is about
+    p = sc.particles
+    fluid = p.kind == FLUID
+    rng = np.random.default_rng(2026)
+    p.x[fluid] += rng.uniform(-0.15, 0.15, fluid.sum()) * sc.dx
+    p.z[fluid] += rng.uniform(-0.15, 0.15, fluid.sum()) * sc.dx
+    p.group[(p.kind == BOUNDARY) & (p.x > p.x[fluid].max())] = 7
+    integrator = WcsphIntegrator(sc, boundary_forces=True)
+    integrator.neighbours.build(p)
+    integrator._rates(0.0)
+    nl = integrator.neighbours
+    members = p.group == 7
+    exchanged = float(np.sum(p.mass[members] * integrator.ax[members]))
+    pressure = integrator.force_pressure()
+    pair = group_force_x(p, 7, pressure, nl.start, nl.index, kernel_id(sc.config.kernel), sc.h, 1.0, (integrator.lxx, integrator.lxz))
+    plain = group_force_x(p, 7, pressure, nl.start, nl.index, kernel_id(sc.config.kernel), sc.h, 1.0)
+    assert pair == pytest.approx(exchanged, rel=1e-10)
+    assert abs(plain / exchanged - 1.0) > 1e-3
 
 
 def test_lattice_faces_of_a_box_are_its_sides():
