@@ -23,9 +23,9 @@ from .scenes import build_scene, load_config
 
 #: benchmarked variants: name -> scene overrides
 VARIANTS = {
-    "wcsph": ["solver=wcsph"],
-    # the kernel gradient correction of the pressure term: one more neighbour pass per evaluation
-    "wcsph_corrected": ["solver=wcsph", "wcsph.gradient_correction=true"],
+    "wcsph": ["solver=wcsph"],  # the scene default: the pressure term's kernel gradient correction on
+    # without the correction: one neighbour pass fewer per evaluation (the "wcsph" line before 2026-12-23)
+    "wcsph_plain": ["solver=wcsph", "wcsph.gradient_correction=false"],
     "isph": ["solver=isph"],
 }
 

@@ -17,7 +17,7 @@ from pathlib import Path
 from .library_threads import cap_library_threads, let_idle_openmp_threads_sleep, openmp_wait_policy
 
 #: the names of solver.bench.VARIANTS (not imported here: that would load numba for --help)
-BENCH_VARIANTS = ("wcsph", "wcsph_corrected", "isph")
+BENCH_VARIANTS = ("wcsph", "wcsph_plain", "isph")
 
 EXIT_BAD_INPUT = 2
 EXIT_FAILED_RUN = 3
@@ -50,7 +50,7 @@ def _parser() -> argparse.ArgumentParser:
     bench.add_argument("--sizes", type=int, nargs="+", default=[10_000, 40_000, 160_000], help="approximate particle counts")
     bench.add_argument("--steps", type=int, default=None, help="time steps per measurement (default: scaled to size)")
     bench.add_argument("--threads", type=int, nargs="+", default=None, help="thread counts (default: 1 and all)")
-    bench.add_argument("--solvers", nargs="+", choices=BENCH_VARIANTS, default=list(BENCH_VARIANTS), help="solvers to measure (wcsph_corrected: WCSPH with wcsph.gradient_correction)")
+    bench.add_argument("--solvers", nargs="+", choices=BENCH_VARIANTS, default=list(BENCH_VARIANTS), help="solvers to measure (wcsph: the scene default, with wcsph.gradient_correction; wcsph_plain: without it)")
     return parser
 
 

@@ -25,7 +25,7 @@ def test_collapse_to_T3(run_scene):
     # above (no friction, no vertical acceleration); Martin & Moyce's fronts lie below it.
     assert np.all(front <= A + 2 * math.sqrt(G * H) * t + dx)
     # By T = 3 the front has advanced well beyond the column (Martin & Moyce: Z = x/a ~ 3.5;
-    # measured 3.774 at the default dx = 0.0125 m, 2026-12-23): 2.5 is a third short of that,
+    # measured 3.782 at the default dx = 0.0125 m, 3.774 with the plain gradient, 2026-12-23): 2.5 is a third short of that,
     # which a front held back at the column (a wall, a stalled step) would not reach
     assert front[-1] / A > 2.5
     # Potential energy: the column's rho g a H^2 / 2, up to WCSPH's hydrostatic compression of
@@ -36,7 +36,7 @@ def test_collapse_to_T3(run_scene):
     # The box does no work: the mechanical energy may only fall. Allowance: the elastic energy of
     # that compression, which the release turns into motion (about 0.1% of what the column can
     # release, rho g a H (H - h_end) / 2 = 245.25 J/m, h_end = a H / L; measured +0.10% at
-    # t = 0.01 s); by T = 3 artificial viscosity has taken 8.8% of it.
+    # t = 0.01 s); by T = 3 artificial viscosity has taken 8.0% of it (8.8% with the plain gradient).
     released = 1000.0 * G * A * H * (H - A * H / 1.25) / 2
     gain = (ds.kinetic_energy.values + pe - pe[0]) / released
     assert gain.max() < 5e-3 and gain[-1] < 0.0

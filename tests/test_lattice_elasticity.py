@@ -9,7 +9,7 @@ angular velocity 2 rad/s and radius 0.15 m is set in the middle of the still_wat
 * with g = 9.81 m/s^2 (background 2.5 kPa at mid-depth) the rotation reverses within 0.15 s
   (core angular velocity -1.7 rad/s at 0.2 s): the particle lattice has a shear stiffness
   proportional to the background pressure. Fickian shifting (A = 2 or 20) does not remove it.
-These two use the symmetric pressure term. With the hydrostatic split (the default for scenes with
+These two use the symmetric pressure term and the plain gradient (the default before 2026-12-23). With the hydrostatic split (the default for scenes with
 a still-water level), most of the background is taken out of the pair term: the core still turns
 at 1.80 rad/s after 0.2 s and 1.46 rad/s after 0.3 s, a fluid with some stiffness left. With the
 kernel gradient correction of the pressure term on top (``wcsph.gradient_correction``) the core
@@ -25,6 +25,7 @@ from solver.particles import FLUID
 from solver.scenes import build_scene, load_config
 
 XC, ZC, R, OMEGA = 0.5, -0.25, 0.15, 2.0
+PLAIN = ("wcsph.gradient_correction=false",)  # the diagnosis is of the plain pressure gradient
 
 
 def core_angular_velocity_after(duration, *overrides):
@@ -47,12 +48,12 @@ def core_angular_velocity_after(duration, *overrides):
 
 def test_vortex_keeps_rotating_without_background_pressure():
     # viscous and acoustic losses over 0.3 s are below 1% (measured 1.993 rad/s)
-    assert core_angular_velocity_after(0.3, "fluid.gravity=0.01", "wcsph.sound_speed_factor=100", "wcsph.pressure_gradient=symmetric") == pytest.approx(OMEGA, rel=0.02)
+    assert core_angular_velocity_after(0.3, "fluid.gravity=0.01", "wcsph.sound_speed_factor=100", "wcsph.pressure_gradient=symmetric", *PLAIN) == pytest.approx(OMEGA, rel=0.02)
 
 
 @pytest.mark.xfail(strict=True, raises=AssertionError, reason="lattice shear stiffness under hydrostatic pressure: the core reverses (-1.7 rad/s at 0.2 s)")
 def test_vortex_keeps_rotating_under_hydrostatic_pressure():
-    turning = core_angular_velocity_after(0.2, "wcsph.pressure_gradient=symmetric")
+    turning = core_angular_velocity_after(0.2, "wcsph.pressure_gradient=symmetric", *PLAIN)
     if not -0.5 * OMEGA > turning > -1.5 * OMEGA:  # the documented failure, not any failure (an xfail takes every AssertionError)
         raise ValueError(f"the core turns at {turning!r} rad/s, not the documented reversal (-1.7 rad/s)")
     assert turning == pytest.approx(OMEGA, rel=0.1)
@@ -60,9 +61,10 @@ def test_vortex_keeps_rotating_under_hydrostatic_pressure():
 
 def test_hydrostatic_split_keeps_the_vortex_turning():
     """Measured 1.80 rad/s at 0.2 s (symmetric form: -1.7): a regression guard of the remedy."""
-    assert core_angular_velocity_after(0.2, "wcsph.pressure_gradient=hydrostatic_split") > 1.5
+    assert core_angular_velocity_after(0.2, "wcsph.pressure_gradient=hydrostatic_split", *PLAIN) > 1.5
 
 
 def test_gradient_correction_removes_the_lattice_stiffness():
-    """Measured 2.005 rad/s at 0.3 s (split form alone: 1.46): within the 2% of the g = 0.01 run."""
-    assert core_angular_velocity_after(0.3, "wcsph.gradient_correction=true") == pytest.approx(OMEGA, rel=0.02)
+    """The scene defaults (split form and the pressure term's gradient correction): measured 2.005
+    rad/s at 0.3 s (split form alone: 1.46), within the 2% of the g = 0.01 run."""
+    assert core_angular_velocity_after(0.3) == pytest.approx(OMEGA, rel=0.02)

@@ -100,7 +100,8 @@ def dam_break_pair(tmp_path_factory):
     healthy = folder / "impact_wcsph_0.2.nc"
     assert main(["run", "dam_break", "-o", str(healthy), *common]) == 0
     blown = folder / "impact_wcsph_1.nc"
-    # 0.6 s: with the dry walls at rho0 (since 2026-12-23) it goes unstable at 0.425 s, after 0.35
+    # 0.6 s: with the dry walls at rho0 (since 2026-12-23) it goes unstable after 0.35 s (at 0.405 s
+    # with the default gradient correction, 0.425 s plain)
     assert main(["run", "dam_break", "-o", str(blown), *common, "--set", "time.end=0.6", "--set", "time.cfl=1.0", "--set", "wcsph.sound_speed_factor=3", "--set", "fluid.viscosity=none", "--set", "wcsph.density_diffusion=none"]) == 3
     return healthy, blown
 
@@ -116,17 +117,18 @@ def test_the_table_says_which_run_completed_and_how_near_it_came(dam_break_pair,
     assert not failed.completed and not failed.stable and failed.t_reached < 0.6
     assert " at t = " in failed.failure
     # a healthy surge turns most of the column's releasable energy into motion and never more
-    # than all of it (measured: 0.62 of it by t sqrt(2g/a) = 3.1; the blown-up run reached 0.95
-    # before the density check stopped it at t = 0.425 s)
+    # than all of it (measured: 0.64 of it by t sqrt(2g/a) = 3.1, 0.62 plain; the blown-up run
+    # reached 0.97 before the density check stopped it at t = 0.405 s)
     assert 0.4 < ok.kinetic_energy_over_bound < 1.0
     # the mechanical energy may only fall: the healthy run releases its compression (measured
-    # +0.11% of the bound); the blown-up one made 4.3% before the density check stopped it
+    # +0.12% of the bound, +0.11% plain); the blown-up one made 7.7% (plain 4.3%) before the
+    # density check stopped it
     assert 0.0 < ok.energy_gain_over_bound < 5e-3
     assert failed.energy_gain_over_bound > 0.01
     # c0 = 20 sqrt(g H): the static compression at the bottom is g H / c0^2 = 0.25%, the surge adds
-    # its dynamic pressure (measured: 0.58% at most); the health check allows 20%
+    # its dynamic pressure (measured: 0.62% at most, 0.58% plain); the health check allows 20%
     assert 0.0025 < ok.density_deviation_max < 0.02
-    assert failed.density_deviation_max > 0.19  # it failed on density: 0.199 at the last sample
+    assert failed.density_deviation_max > 0.19  # it failed on density: 0.193 at the last sample (0.199 plain)
     assert np.isnan(ok.ppe_iterations_max)
     assert ok.case == "impact" and ok.parameter == "time.cfl" and ok.solver == "wcsph"
 

@@ -1,7 +1,7 @@
 """standing_wave, WCSPH: period of the first sloshing mode against linear theory.
 
 Measured with the default scene (L = 1 m, d = 0.5 m, kd = pi/2, d/dx = 25, a = 0.01 m, h = 1.3 dx,
-quartic, DBC walls), 3 s, signal = gauge(L/4) - gauge(3L/4):
+quartic, DBC walls), 3 s, signal = gauge(L/4) - gauge(3L/4), first with the plain pressure gradient:
 
 * symmetric pressure gradient, sum m_j (p_i + p_j)/(rho_i rho_j) grad W: T = 0.903 s against the
   linear 1.182 s, -23.7%, amplitude decaying 25% per period. The error does not depend on dx
@@ -11,7 +11,7 @@ quartic, DBC walls), 3 s, signal = gauge(L/4) - gauge(3L/4):
   under a positive (hydrostatic) pressure makes the particles an elastic crystal whose shear
   stiffness adds to gravity's restoring force (test_lattice_elasticity). Fickian shifting leaves
   it unchanged; the difference form L_i (p_j - p_i) was unstable.
-* hydrostatic split (the default of every scene with a still-water level): the symmetric form
+* hydrostatic split (the default of every scene with a still-water level; plain gradient): the symmetric form
   applied to p - rho0 g q(z), q a still-water hydrostatic head that is zero above the clearance
   z = -a (the trough depth, so no surface particle carries it) and fades in over 2h below,
   with rho0 g grad q added exactly. It removes most of the background pressure that stiffens the
@@ -36,10 +36,10 @@ support: the lattice is elastic for sub-particle motion, and a wider support mak
 Issue #2's 2% is met at a/dx = 5 with the support DualSPHysics uses (h = 1.2 sqrt(2) dx ~ 1.7
 dx, Wendland C2): -1.4%. At a = 0.05 m (ka = 0.157) the finite-amplitude period is longer than
 the linear one by 0.24% (Tadjbakhsh & Keller 1960, kd = pi/2), a small share of that error.
-With the default quartic at h = 1.3 dx the 2% stays an expected failure.
+With the quartic at h = 1.3 dx and the plain gradient the 2% is missed.
 
-Kernel gradient correction of the pressure term (``wcsph.gradient_correction: true``, off by
-default; (L_i + L_j)/2 grad W_ij wherever det M >= 0.6, so not on the free-surface rows) removes
+Kernel gradient correction of the pressure term (``wcsph.gradient_correction: true``, the default
+since 2026-12-23; (L_i + L_j)/2 grad W_ij wherever det M >= 0.6, so not on the free-surface rows) removes
 the rest of the lattice stiffness (test_lattice_elasticity). Same default scene (quartic, 1.3 dx,
 DBC walls, a = 0.01 m): T error -1.55%, decay 18.7% per period at d/dx = 25; -0.64%, 8.8% at
 d/dx = 50 (uncorrected: -7.46%, 24.2% at d/dx = 25). Corrected on every row (det M >= 0.1):
@@ -63,12 +63,19 @@ def linear_period(length, depth, mode=1, g=9.81):
 
 @pytest.fixture(scope="module")
 def symmetric_sloshing(tmp_path_factory):
-    return _sloshing(tmp_path_factory, ["--set", "wcsph.pressure_gradient=symmetric"])
+    return _sloshing(tmp_path_factory, ["--set", "wcsph.pressure_gradient=symmetric", "--set", "wcsph.gradient_correction=false"])
 
 
 @pytest.fixture(scope="module")
 def sloshing(tmp_path_factory):
+    """The scene's defaults: hydrostatic split and the pressure term's gradient correction."""
     return _sloshing(tmp_path_factory, [])
+
+
+@pytest.fixture(scope="module")
+def plain_sloshing(tmp_path_factory):
+    """The hydrostatic split alone (the scene default before 2026-12-23)."""
+    return _sloshing(tmp_path_factory, ["--set", "wcsph.gradient_correction=false"])
 
 
 def _sloshing(tmp_path_factory, extra):
@@ -91,17 +98,17 @@ def test_sloshing_starts_as_linear_theory_and_stays_mode_one(sloshing):
     omega = 2 * math.pi / linear_period(1.0, 0.5)
     # velocity start: eta = -a cos(kx) sin(omega t); over the first tenth of a period the surface
     # follows linear theory within 15% (gauge resolution dx/4 = 5 mm is 70% of a; interpolation
-    # makes it sub-millimetre, see test_probes). Measured 0.94% (2026-12-23), so 3% too: a start
-    # that is not linear theory's fails that
+    # makes it sub-millimetre, see test_probes). Measured 1.47% with the default gradient correction
+    # (0.94% plain, 2026-12-23), so 3% too: a start that is not linear theory's fails that
     early = (t > 0.02) & (t < 0.12)
     theory = -2 * 0.01 * math.cos(math.pi / 4) * np.sin(omega * t[early])
     assert np.max(np.abs(signal[early] - theory)) < 0.15 * np.max(np.abs(theory))
     assert np.max(np.abs(signal[early] - theory)) < 0.03 * np.max(np.abs(theory))
-    # the two gauges stay in antiphase (mode 1): correlation close to -1 (measured -0.980; what
+    # the two gauges stay in antiphase (mode 1): correlation close to -1 (measured -0.967, -0.980 plain; what
     # moves both gauges together, mode 4 or a drift of the mean level, raises it)
     g0, g1 = ds.elevation.sel(gauge=0).values, ds.elevation.sel(gauge=1).values
     assert np.corrcoef(g0, g1)[0, 1] < -0.95
-    # one damped mode describes the record: residual 2.5% of the amplitude measured, 8% allowed
+    # one damped mode describes the record: residual 2.8% of the amplitude measured (2.5% plain), 8% allowed
     assert fit.residual_rms < 0.08 * abs(fit.amplitude)
 
 
@@ -112,39 +119,34 @@ def test_period_error_is_the_measured_lattice_stiffness(symmetric_sloshing):
     assert -0.27 < error < -0.20  # measured -23.7% (module docstring): a regression guard, not a target
 
 
-def test_hydrostatic_split_removes_most_of_the_stiffness(sloshing):
-    _, _, fit = sloshing
+def test_hydrostatic_split_removes_most_of_the_stiffness(plain_sloshing):
+    _, _, fit = plain_sloshing
     error = fit.period / linear_period(1.0, 0.5) - 1.0
     print(f"standing wave WCSPH, split: T = {fit.period:.4f} s, error {100 * error:+.1f}%, decay/period {100 * fit.decay_per_period:.1f}%")
     assert -0.10 < error < -0.05  # measured -7.5% (module docstring): a regression guard, not a target
     assert fit.decay_per_period < 0.28  # measured 24%
 
 
-@pytest.fixture(scope="module")
-def corrected_sloshing(tmp_path_factory):
-    return _sloshing(tmp_path_factory, ["--set", "wcsph.gradient_correction=true"])
-
-
-def test_gradient_correction_meets_two_percent_with_the_default_kernel(corrected_sloshing):
-    _, _, fit = corrected_sloshing
+def test_period_within_two_percent_of_linear_theory(sloshing, plain_sloshing):
+    """Issue #2's 2%, with the scene's defaults (quartic at h = 1.3 dx, DBC walls, the pressure
+    term's gradient correction): measured -1.55%, decay 18.7% per period. The correction must
+    also be what meets it: the same run without it is at least three times as far off (measured
+    -7.46%, 24.2% per period)."""
+    _, _, fit = sloshing
     error = fit.period / linear_period(1.0, 0.5) - 1.0
-    print(f"standing wave WCSPH, gradient correction: T = {fit.period:.4f} s, error {100 * error:+.2f}%, decay/period {100 * fit.decay_per_period:.1f}%")
-    assert abs(error) < 0.02  # issue #2's target; measured -1.55%
+    plain_error = plain_sloshing[2].period / linear_period(1.0, 0.5) - 1.0
+    print(f"standing wave WCSPH, defaults: T = {fit.period:.4f} s, error {100 * error:+.2f}%, decay/period {100 * fit.decay_per_period:.1f}%; plain gradient {100 * plain_error:+.2f}%")
+    assert abs(error) < 0.02
+    assert abs(plain_error) > 3.0 * abs(error)
     assert fit.decay_per_period < 0.22  # measured 18.7% (uncorrected 24.2%)
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason="issue #2 asks for 2%; measured -7.5% with the default quartic at h = 1.3 dx and a/dx = 0.5 (module docstring)")
-def test_period_within_two_percent_of_linear_theory(sloshing):
-    _, _, fit = sloshing
-    assert abs(fit.period / linear_period(1.0, 0.5) - 1.0) < 0.02
-
-
-RESOLVED = ["--set", "kernel=wendland_c2", "--set", "resolution.h_over_dx=1.7", "--set", "wave.amplitude=0.05"]
+RESOLVED = ["--set", "kernel=wendland_c2", "--set", "resolution.h_over_dx=1.7", "--set", "wave.amplitude=0.05", "--set", "wcsph.gradient_correction=false"]
 
 
 @pytest.fixture(scope="module")
 def resolved_sloshing(tmp_path_factory):
-    """Wendland C2 at h = 1.7 dx, a = 0.05 m, at d/dx = 25 and 50: (coarse fit, fine fit)."""
+    """Wendland C2 at h = 1.7 dx, a = 0.05 m, plain gradient, at d/dx = 25 and 50: (coarse fit, fine fit)."""
     coarse = _sloshing(tmp_path_factory, RESOLVED + ["--set", "resolution.dx=0.02"])[2]
     fine = _sloshing(tmp_path_factory, RESOLVED + ["--set", "resolution.dx=0.01"])[2]
     return coarse, fine

@@ -1,7 +1,8 @@
 """still_water, WCSPH: a hydrostatic tank must stay at rest with p = rho g |z|.
 
-The default pressure term is the hydrostatic split (wcsph.pressure_gradient); the symmetric form
-is measured too, because its bias is the kernel's lattice error (test below).
+The default pressure term is the hydrostatic split (wcsph.pressure_gradient) with the kernel
+gradient correction (wcsph.gradient_correction, the default since 2026-12-23); the symmetric form
+with the plain gradient is measured too, because its bias is the kernel's lattice error (test below).
 """
 
 import numpy as np
@@ -30,7 +31,7 @@ def still_water(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def still_water_symmetric(tmp_path_factory):
-    return _run(tmp_path_factory, "wcsph.pressure_gradient=symmetric")
+    return _run(tmp_path_factory, "wcsph.pressure_gradient=symmetric", "wcsph.gradient_correction=false")
 
 
 def pressure_ratio(ds):
@@ -48,12 +49,12 @@ def test_tank_stays_at_rest(still_water):
     x, z = last.particle_x.values[kind == 0], last.particle_z.values[kind == 0]
     # no fluid particle outside the tank (inner wall faces at x = 0, x = L and z = -d)
     assert x.min() > 0 and x.max() < 1.0 and z.min() > -DEPTH
-    # every fluid particle's speed below 1% of sqrt(g d) (measured: max 0.2%)
+    # every fluid particle's speed below 1% of sqrt(g d) (measured: max 0.35%; 0.2% with the plain gradient)
     speed = np.hypot(last.particle_u.values[kind == 0], last.particle_w.values[kind == 0])
     assert speed.max() < 0.01 * np.sqrt(G * DEPTH)
     assert np.abs(ds.u.values).max() < 0.01 * np.sqrt(G * DEPTH)
-    # the surface stays at z = 0 within a tenth of a particle spacing (measured 0.0037 dx at the
-    # gauges over the 2 s, 2026-12-23; 0.1 dx is the gauge's own resolution, dx/4, halved twice)
+    # the surface stays at z = 0 within a tenth of a particle spacing (measured 0.0167 dx at the
+    # gauges over the 2 s with the default correction, 0.0037 dx without it, 2026-12-23; 0.1 dx is the gauge's own resolution, dx/4, halved twice)
     assert np.abs(ds.elevation.values).max() < 0.1 * dx
 
 
@@ -70,8 +71,8 @@ def test_pressure_bias_is_the_kernel_lattice_error(still_water_symmetric):
 
 
 def test_pressure_within_two_percent(still_water):
-    """Issue #2's 2%, with the default hydrostatic split: measured +0.22%, +0.31%, +0.41% at
-    z = -d/4, -d/2, -3d/4. The hydrostatic part of the gradient is exact there, so the kernel's
+    """Issue #2's 2%, with the default hydrostatic split and gradient correction: measured -0.17%,
+    +0.16%, +0.33% at z = -d/4, -d/2, -3d/4 (plain gradient: +0.22%, +0.31%, +0.41%). The hydrostatic part of the gradient is exact there, so the kernel's
     lattice error acts only on the small remainder."""
     ratio = pressure_ratio(still_water)
     assert np.all(np.abs(ratio - 1.0) < 0.02), ratio
@@ -87,7 +88,7 @@ def test_extrapolated_walls_reduce_the_bias(tmp_path):
     from solver.cli import main
 
     out = tmp_path / "still_adami.nc"
-    assert main(["run", "still_water", "-o", str(out), "--no-progress", "--set", "wcsph.boundary=extrapolated", "--set", "wcsph.pressure_gradient=symmetric"]) == 0
+    assert main(["run", "still_water", "-o", str(out), "--no-progress", "--set", "wcsph.boundary=extrapolated", "--set", "wcsph.pressure_gradient=symmetric", "--set", "wcsph.gradient_correction=false"]) == 0
     ds = xr.load_dataset(out)
     assert ds.attrs["status"] == "ok"
     ratio = pressure_ratio(ds)

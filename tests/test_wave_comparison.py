@@ -200,12 +200,13 @@ def test_method_label_names_every_setting_that_differs_from_the_defaults():
     assert method_label("wcsph", {"wcsph": {"boundary": "extrapolated"}}) == "wcsph extrapolated walls"
     assert method_label("isph", {"wcsph": {"boundary": "extrapolated"}}) == "isph"  # ISPH has no wall choice
     assert method_label("isph", {"isph": {"consistent_operators": True}}) == "isph"
-    assert method_label("wcsph", {"wcsph": {"gradient_correction": True}}) == "wcsph gradient correction"
-    assert method_label("isph", {"wcsph": {"gradient_correction": True}}) == "isph"  # ISPH always renormalises
+    assert method_label("wcsph", {"wcsph": {"gradient_correction": True}}) == "wcsph"  # the default since 2026-12-23
+    assert method_label("wcsph", {"wcsph": {"gradient_correction": False}}) == "wcsph plain gradient"
+    assert method_label("isph", {"wcsph": {"gradient_correction": False}}) == "isph"  # ISPH always renormalises
     blended = {"wcsph": {"gradient_correction": True, "correction_min_determinant": 0.5, "correction_blend_width": 0.3}}
-    assert method_label("wcsph", blended) == "wcsph gradient correction det M 0.5-0.8"
-    assert method_label("wcsph", {"wcsph": {"gradient_correction": True, "correction_min_determinant": 0.4}}) == "wcsph gradient correction det M 0.4"
-    assert method_label("wcsph", {"wcsph": {"correction_blend_width": 0.3}}) == "wcsph"  # no correction, nothing to blend
+    assert method_label("wcsph", blended) == "wcsph det M 0.5-0.8"
+    assert method_label("wcsph", {"wcsph": {"correction_min_determinant": 0.4}}) == "wcsph det M 0.4"
+    assert method_label("wcsph", {"wcsph": {"gradient_correction": False, "correction_blend_width": 0.3}}) == "wcsph plain gradient"  # no correction, nothing to blend
     assert method_label("wcsph", {"wcsph": {"split_depth": 4.0}}) == "wcsph split over 4h"
     assert method_label("wcsph", {"wcsph": {"pressure_gradient": "symmetric", "split_depth": 4.0}}) == "wcsph symmetric pressure"  # no split to fade in
     assert method_label("isph", {"wcsph": {"split_depth": 4.0}}) == "isph"

@@ -222,13 +222,15 @@ def wcsph_tank(tmp_path_factory):
 
 
 # WCSPH at the kernel support DualSPHysics uses (h = 1.2 sqrt(2) dx) with laminar viscosity: the
-# study's wcsph_wendland
+# study's wcsph_wendland, which keeps the plain pressure gradient (the scene default before
+# 2026-12-23, with which its numbers below were measured)
 WENDLAND = ["kernel=wendland_c2", "resolution.h_over_dx=1.7", "fluid.viscosity=laminar"]
+PLAIN_GRADIENT = ["wcsph.gradient_correction=false"]
 
 
 @pytest.fixture(scope="module")
 def wcsph_wendland_tank(tmp_path_factory):
-    return coarse_comparison(tmp_path_factory, "wcsph", WENDLAND)
+    return coarse_comparison(tmp_path_factory, "wcsph", WENDLAND + PLAIN_GRADIENT)
 
 
 def first_harmonic_elevation(table):
@@ -269,34 +271,31 @@ def test_isph_velocity_under_the_gauge_follows_theory(isph_tank):
     assert (rows.phase_error_deg.abs() < 10.0).all(), rows.phase_error_deg.tolist()
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason="WCSPH with the default quartic at h = 1.3 dx loses height: -23.1% at x = L/2 on this coarse tank; see README")
 def test_wcsph_first_harmonic_height_within_10_percent(wcsph_tank):
+    """Issue #4's coarse 10% with WCSPH's scene defaults (quartic at h = 1.3 dx, DBC walls,
+    artificial viscosity, the pressure term's gradient correction): measured -8.80% at x = L/2,
+    +8.6 degrees. The phase bound is ISPH's on this tank, 15 degrees."""
     row = first_harmonic_elevation(wcsph_tank)
     assert abs(row.amplitude_error) < 0.10, row.amplitude_error
-
-
-def test_wcsph_makes_a_wave_in_phase_with_the_paddle(wcsph_tank):
-    """What WCSPH with the default kernel gets right on the coarse tank: a wave of the paddle's
-    frequency at the gauge, its first harmonic within 40% of linear theory (measured -23.1%) and
-    within 30 degrees of its phase (measured +11.1); the bound is there to catch a broken paddle
-    or gauge, not to validate WCSPH's accuracy (see the strict xfail above)."""
-    row = first_harmonic_elevation(wcsph_tank)
-    assert abs(row.amplitude_error) < 0.40, row.amplitude_error
-    assert abs(row.phase_error_deg) < 30.0, row.phase_error_deg
+    assert abs(row.phase_error_deg) < 15.0, row.phase_error_deg
 
 
 @pytest.fixture(scope="module")
-def wcsph_corrected_tank(tmp_path_factory):
-    return coarse_comparison(tmp_path_factory, "wcsph", ["wcsph.gradient_correction=true"])
+def wcsph_plain_tank(tmp_path_factory):
+    return coarse_comparison(tmp_path_factory, "wcsph", PLAIN_GRADIENT)
 
 
-def test_gradient_correction_recovers_most_of_the_default_kernels_wave(wcsph_tank, wcsph_corrected_tank):
-    """The default quartic at h = 1.3 dx with the kernel gradient correction of the pressure term
-    (the lattice's shear stiffness removed, test_lattice_elasticity): measured -8.80% at x = L/2,
-    +8.6 degrees, against -23.1%, +11.1 uncorrected. Issue #4's coarse 10%, and at least half the
-    deficit recovered (the correction measurably doing its job, not the bound's slack)."""
-    plain = first_harmonic_elevation(wcsph_tank)
-    corrected = first_harmonic_elevation(wcsph_corrected_tank)
+def test_gradient_correction_recovers_most_of_the_default_kernels_wave(wcsph_plain_tank, wcsph_tank):
+    """The quartic at h = 1.3 dx with the kernel gradient correction of the pressure term (the
+    default; the lattice's shear stiffness removed, test_lattice_elasticity): measured -8.80% at
+    x = L/2, +8.6 degrees, against -23.1%, +11.1 with the plain gradient. At least half the
+    deficit recovered (the correction measurably doing its job, not the bound's slack), and the
+    plain run still makes a wave of the paddle's frequency within 40% and 30 degrees of theory
+    (a broken paddle or gauge fails that)."""
+    plain = first_harmonic_elevation(wcsph_plain_tank)
+    corrected = first_harmonic_elevation(wcsph_tank)
+    assert abs(plain.amplitude_error) < 0.40, plain.amplitude_error
+    assert abs(plain.phase_error_deg) < 30.0, plain.phase_error_deg
     assert abs(corrected.amplitude_error) < 0.10, corrected.amplitude_error
     assert abs(corrected.amplitude_error) < 0.5 * abs(plain.amplitude_error), (plain.amplitude_error, corrected.amplitude_error)
     assert abs(corrected.phase_error_deg) < 15.0, corrected.phase_error_deg
@@ -314,7 +313,7 @@ def test_wcsph_wendland_first_harmonic_height_within_10_percent(wcsph_wendland_t
 
 @pytest.fixture(scope="module")
 def wcsph_wendland_artificial_tank(tmp_path_factory):
-    return coarse_comparison(tmp_path_factory, "wcsph", [item for item in WENDLAND if not item.startswith("fluid.viscosity")])
+    return coarse_comparison(tmp_path_factory, "wcsph", [item for item in WENDLAND if not item.startswith("fluid.viscosity")] + PLAIN_GRADIENT)
 
 
 def test_artificial_viscosity_costs_at_most_its_viscous_decay(wcsph_wendland_tank, wcsph_wendland_artificial_tank):
@@ -344,7 +343,7 @@ EXTRAPOLATED_WALLS = ["wcsph.boundary=extrapolated"]
 
 @pytest.fixture(scope="module")
 def wcsph_wendland_extrapolated_tank(tmp_path_factory):
-    return coarse_comparison(tmp_path_factory, "wcsph", WENDLAND + EXTRAPOLATED_WALLS)
+    return coarse_comparison(tmp_path_factory, "wcsph", WENDLAND + EXTRAPOLATED_WALLS + PLAIN_GRADIENT)
 
 
 def test_wcsph_with_extrapolated_walls_meets_issue_4_at_the_first_gauge(wcsph_wendland_extrapolated_tank):

@@ -42,7 +42,7 @@ def interior_acceleration_error(kernel, *overrides):
 
 @pytest.mark.parametrize("kernel", KERNELS)
 def test_plain_pressure_term_is_short_by_the_lattice_moment(kernel):
-    error, _, scene = interior_acceleration_error(kernel)
+    error, _, scene = interior_acceleration_error(kernel, "wcsph.gradient_correction=false")
     moment = lattice_gradient_moment(kernel_id(kernel), scene.h / scene.dx)
     # the measured shortfall is 1 - M_zz to within the 1% density variation over the depth
     # (g d / c0^2), which scales the p_i and p_j parts differently

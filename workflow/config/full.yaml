@@ -5,14 +5,17 @@ solvers: [wcsph, isph]
 wave_tank:
   methods:  # name (labels the run files) -> solver, and kernel, h/dx, cfl, viscosity and (WCSPH) boundary, gradient_correction, correction_min_determinant, correction_blend_width and split_depth where not the scene defaults
     isph: {solver: isph}
-    wcsph: {solver: wcsph}
+    # wcsph and wcsph_wendland (here and in the sway sections) keep the plain pressure gradient, the
+    # scene default before 2026-12-23 and what every README number of theirs was measured with;
+    # wcsph_corrected carries the correction (the scene default since)
+    wcsph: {solver: wcsph, gradient_correction: false}
     # WCSPH at the support DualSPHysics uses (h = 1.2 sqrt(2) dx): its shear-elastic particle
     # lattice is far softer than at h = 1.3 dx (see README, "WCSPH and the kernel support"); with
     # laminar viscosity: artificial viscosity (alpha = 0.01) took 1.5 to 4 points of the height per
     # wavelength (README, "Artificial viscosity"); with the wall dummies' pressure extrapolated from
     # the fluid (Adami et al. 2012) instead of DBC's: up to kd = 1.6 DBC's paddle made 0.9-5.6
     # points less wave by L/2, and at every kd a 1.4-11.8 deg phase lead at L (README, "WCSPH's wall model")
-    wcsph_wendland: {solver: wcsph, kernel: wendland_c2, h_over_dx: 1.7, viscosity: laminar, boundary: extrapolated}
+    wcsph_wendland: {solver: wcsph, kernel: wendland_c2, h_over_dx: 1.7, viscosity: laminar, boundary: extrapolated, gradient_correction: false}
     # the same with the kernel gradient correction of the pressure term: the plain pressure gradient
     # of the lattice is short by 1 - M (0.6% for Wendland), and its height decay per wavelength at
     # d/dx = 20, kd = 1.3 was 4.02 +- 0.55%, corrected 2.49 +- 0.60%. The correction fades in from
@@ -49,8 +52,8 @@ sway:  # forced sway of a floating rectangle B/T = 2 at h/T = 5 (the radiation p
     # ISPH's sway force (surface pressure, T/dx = 5) at the default CFL 0.2: +4.2% / +8.0 deg against
     # potential flow; at 0.1: +4.3% / +5.5 deg (README, "Two estimates of the body force")
     isph: {solver: isph, cfl: 0.1}
-    wcsph: {solver: wcsph}
-    wcsph_wendland: {solver: wcsph, kernel: wendland_c2, h_over_dx: 1.7}
+    wcsph: {solver: wcsph, gradient_correction: false}
+    wcsph_wendland: {solver: wcsph, kernel: wendland_c2, h_over_dx: 1.7, gradient_correction: false}
   omega_prime: [0.3, 0.5, 0.7, 0.9, 1.0, 1.1, 1.3, 1.5, 1.8]  # omega sqrt(B / (2 g)), Vugts' frequency
   amplitude_over_draft: [0.1]  # sway amplitude a/T of the frequency grid
   amplitude_sweep:  # extra amplitudes at one frequency: how linear the force is
@@ -74,8 +77,8 @@ semicircle_sway:  # Vugts' (1968) semicircle, R = B/2 = T, in forced sway: again
   shape: semicircle
   methods:
     isph: {solver: isph, cfl: 0.1}
-    wcsph: {solver: wcsph}
-    wcsph_wendland: {solver: wcsph, kernel: wendland_c2, h_over_dx: 1.7}
+    wcsph: {solver: wcsph, gradient_correction: false}
+    wcsph_wendland: {solver: wcsph, kernel: wendland_c2, h_over_dx: 1.7, gradient_correction: false}
   omega_prime: [0.4, 0.6, 0.8, 0.9, 1.0, 1.1, 1.2, 1.35]  # inside the experiments' range (a22' to 1.36, b22' to 1.49)
   amplitude_over_draft: [0.1]
   amplitude_sweep:
