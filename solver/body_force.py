@@ -23,7 +23,10 @@ pressure on the lattice (measured: thrust within 0.02%). With the correction, a 
 next to the wall has a full support (its dummies count in M), so L_i = I / M there and the pair
 carries (1/M + 1)/2 of the plain term: the sum is short by (1 + M)/2 instead, and is divided by
 that (``pair_force_moment``; measured: thrust within 0.02% (quartic) and 0.04% (Wendland) at
-d/dx = 25, 0.005% and 0.01% at 50, against +1.17% and +0.35% divided by M).
+d/dx = 25, 0.005% and 0.01% at 50, against +1.17% and +0.35% divided by M). Where the free
+surface cuts a fluid particle's support below the correction's threshold (det M < 0.6, L = I: the
+waterline rows at a body's sides) its pairs carry the plain term, and the divisor makes them
+(1 - M)/2 too large (1.1% quartic, 0.3% Wendland): the share of the force those rows carry.
 
 ``pressure`` is the pressure the pair term acts on: with WCSPH's hydrostatic split it is p minus
 the still-water reference rho0 g q(z). That reference depends on z alone, so its horizontal
