@@ -129,9 +129,10 @@ def test_hydrostatic_split_removes_most_of_the_stiffness(plain_sloshing):
 
 def test_period_within_two_percent_of_linear_theory(sloshing, plain_sloshing):
     """Issue #2's 2%, with the scene's defaults (quartic at h = 1.3 dx, DBC walls, the pressure
-    term's gradient correction): measured -1.55%, decay 18.7% per period. The correction must
-    also be what meets it: the same run without it is at least three times as far off (measured
-    -7.46%, 24.2% per period)."""
+    term's gradient correction): measured -1.55%, decay 18.7% per period, over these 3 s. The
+    error grows as the wave decays: over the scene's full 4 s the same run gives -2.09% (2 / 3.5 s:
+    -1.39 / -1.89%; README, "Foundation scenes"). The correction must also be what meets it: the
+    same run without it is at least three times as far off (measured -7.46%, 24.2% per period)."""
     _, _, fit = sloshing
     error = fit.period / linear_period(1.0, 0.5) - 1.0
     plain_error = plain_sloshing[2].period / linear_period(1.0, 0.5) - 1.0
