@@ -9,7 +9,7 @@ summed over the group. It is the pressure force WCSPH's momentum equation exchan
 body, so the body and the fluid conserve momentum together. With ``wcsph.gradient_correction``
 (the default since 2026-12-23) the pair term carries (L_i + L_b)/2 r_bi instead of r_bi, L the
 renormalisation matrices of the pressure term (identity on the dummies), and so does this sum
-(``correction``). The viscous exchange (artificial or laminar) is left out either way (the
+(``correction``: the integrator's matrices of the evaluation whose pressure it takes). The viscous exchange (artificial or laminar) is left out either way (the
 study's sway runs use no laminar viscosity); for ISPH (whose fluid sees the renormalised
 gradient instead) it is the standard dummy-particle estimate of the same surface integral
 (for a uniform pressure p on a wall of three layers the continuous form of the double sum gives

@@ -132,6 +132,11 @@ class WcsphIntegrator:
         """The pressure the pair term acts on (for body forces: see ``solver.body_force``)."""
         return self.pair_pressure if self.split_depth > 0.0 else self.particles.p
 
+    def force_correction(self):
+        """(lxx, lxz) of the renormalisation matrices the last evaluation's pair term carried, or
+        None with the plain term (for body forces: see ``solver.body_force``)."""
+        return (self.lxx, self.lxz) if self.gradient_correction else None
+
     def time_step(self) -> float:
         p = self.particles
         return self.cfl * min(wcsph.time_step_limits(self.ax, self.az, self.mu_max, p.kind, p.rho, self.rho0, self.h, self.c0, self.nu))
@@ -235,6 +240,9 @@ class IsphIntegrator:
 
     def force_pressure(self) -> np.ndarray:
         return self.particles.p
+
+    def force_correction(self):
+        return None  # the renormalised gradient has no pairwise counterpart (solver.body_force)
 
     def time_step(self) -> float:
         p = self.particles

@@ -17,7 +17,6 @@ from .kernels import kernel_id
 from .motion import apply_motions
 from .particles import FLUID, ParticleSet
 from .probes import gauge_elevations, interpolate
-from .renormalisation import renormalisation_matrices
 
 
 @dataclass
@@ -108,15 +107,10 @@ class Sampler:
         self.h = scene.h
         self.z_low = scene.bounds[2]
         self.linear_probes = scene.config.probes.interpolation == "linear"
-        cfg = scene.config
-        # the pair force carries what WCSPH's pressure term carries: with the gradient correction, its
-        # renormalisation matrices, computed at the sample from the sampled state (so a resumed run
-        # reads the same, and the first sample, before any step, too)
-        self.force_correction = bool(scene.force_groups) and cfg.solver == "wcsph" and cfg.wcsph.gradient_correction
-        self.force_moment = pair_force_moment(self.kernel, cfg.resolution.h_over_dx, self.force_correction) if scene.force_groups else 1.0
-        if self.force_correction:
-            n = scene.particles.n
-            self._lxx, self._lxz, self._lzz = np.ones(n), np.zeros(n), np.ones(n)
+        # the pair force carries what the pressure term carried in the last evaluation: its pressure
+        # and, with WCSPH's gradient correction, its renormalisation matrices
+        corrected = integrator.force_correction() is not None
+        self.force_moment = pair_force_moment(self.kernel, scene.config.resolution.h_over_dx, corrected) if scene.force_groups else 1.0
         self.paths = {m.group: m.path for m in scene.motions}
 
     def values(self, p: ParticleSet, t: float):
@@ -143,11 +137,7 @@ class Sampler:
             return series
         xmin, zmin, ncx, ncz = self.nl.grid
         pair_pressure = self.integrator.force_pressure()
-        correction = None
-        if self.force_correction:
-            wcsph_options = self.scene.config.wcsph
-            renormalisation_matrices(p.x, p.z, p.mass / p.rho, p.kind, self.nl.start, self.nl.index, self.kernel, self.h, self._lxx, self._lxz, self._lzz, wcsph_options.correction_min_determinant, wcsph_options.correction_blend_width)
-            correction = (self._lxx, self._lxz)
+        correction = self.integrator.force_correction()
         for body, group in self.scene.force_groups.items():
             forces = {"pair": group_force_x(p, group, pair_pressure, self.nl.start, self.nl.index, self.kernel, self.h, self.force_moment, correction)}
             surface = self.scene.force_surfaces.get(body)

@@ -130,7 +130,7 @@ def test_pair_force_is_the_momentum_the_corrected_pressure_term_exchanges():
     members = p.group == 7
     exchanged = float(np.sum(p.mass[members] * integrator.ax[members]))
     pressure = integrator.force_pressure()
-    pair = group_force_x(p, 7, pressure, nl.start, nl.index, kernel_id(sc.config.kernel), sc.h, 1.0, (integrator.lxx, integrator.lxz))
+    pair = group_force_x(p, 7, pressure, nl.start, nl.index, kernel_id(sc.config.kernel), sc.h, 1.0, integrator.force_correction())
     plain = group_force_x(p, 7, pressure, nl.start, nl.index, kernel_id(sc.config.kernel), sc.h, 1.0)
     assert pair == pytest.approx(exchanged, rel=1e-10)
     assert abs(plain / exchanged - 1.0) > 1e-3
