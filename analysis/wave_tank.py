@@ -248,13 +248,14 @@ DEFAULT_WALLS = _SCHEMA["wcsph"]["boundary"].default
 DEFAULT_GRADIENT_CORRECTION = _SCHEMA["wcsph"]["gradient_correction"].default
 DEFAULT_CORRECTION_MIN_DETERMINANT = _SCHEMA["wcsph"]["correction_min_determinant"].default
 DEFAULT_CORRECTION_BLEND_WIDTH = _SCHEMA["wcsph"]["correction_blend_width"].default
+DEFAULT_CORRECTION_REFRESH = _SCHEMA["wcsph"]["correction_refresh"].default
 DEFAULT_PRESSURE_GRADIENT = _SCHEMA["wcsph"]["pressure_gradient"].default
 DEFAULT_SPLIT_DEPTH = _SCHEMA["wcsph"]["split_depth"].default
 
 
 def method_label(solver: str, config: dict) -> str:
     """The solver, with the kernel, h/dx, Courant number, viscosity model, (WCSPH) wall model,
-    pressure-gradient correction, pressure form and hydrostatic split depth, and (ISPH) operator
+    pressure-gradient correction (where it acts, how long its matrices are kept), pressure form and hydrostatic split depth, and (ISPH) operator
     set where they differ from the defaults: runs
     of one solver at two discretisations are two methods in the study's tables and figures."""
     kernel = config.get("kernel", DEFAULT_KERNEL)
@@ -280,6 +281,9 @@ def method_label(solver: str, config: dict) -> str:
         width = float(wcsph_options.get("correction_blend_width", DEFAULT_CORRECTION_BLEND_WIDTH))
         if not (math.isclose(d0, DEFAULT_CORRECTION_MIN_DETERMINANT) and math.isclose(width, DEFAULT_CORRECTION_BLEND_WIDTH)):
             label += f" det M {d0:g}" + (f"-{d0 + width:g}" if width > 0 else "")
+        refresh = float(wcsph_options.get("correction_refresh", DEFAULT_CORRECTION_REFRESH))
+        if not math.isclose(refresh, DEFAULT_CORRECTION_REFRESH):
+            label += " L rebuilt every evaluation" if refresh == 0.0 else f" L kept to {refresh:g}h"
     gradient_form = wcsph_options.get("pressure_gradient", DEFAULT_PRESSURE_GRADIENT)
     if solver == "wcsph" and gradient_form != DEFAULT_PRESSURE_GRADIENT:
         label += f" {gradient_form} pressure"

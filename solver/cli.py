@@ -153,6 +153,7 @@ def _cmd_run(args) -> int:
         t_final=summary.t,
         particle_steps_per_s=summary.particle_steps_per_s,
         neighbour_list_builds=summary.neighbour_builds,
+        **({} if summary.correction_builds is None else {"correction_matrix_builds": summary.correction_builds}),
         numba_threads=numba.get_num_threads(),
         openmp_wait_policy=openmp_wait_policy(),
     )

@@ -18,7 +18,7 @@ from .errors import HealthError
 from .kernels import kernel_id
 from .motion import apply_motions, set_accelerations, set_velocities
 from .free_surface import arc_free_surface, divergence_free_surface, position_divergence
-from .neighbours import VerletList
+from .neighbours import VerletList, max_displacement
 from .particles import FLUID
 from .renormalisation import renormalisation_matrices
 from .shifting import apply_shift, shifting_displacements
@@ -97,7 +97,13 @@ class WcsphIntegrator:
         self.correction_blend_width = cfg.wcsph.correction_blend_width
         # length-1 placeholders when off: the kernel reads them only with gradient correction on
         self.lxx, self.lxz, self.lzz = (np.full(n if self.gradient_correction else 1, v) for v in (1.0, 0.0, 1.0))
-        self.volume = np.zeros(n if self.gradient_correction else 1)  # m / rho, refilled per evaluation without allocating
+        self.volume = np.zeros(n if self.gradient_correction else 1)  # m / rho, refilled per L build without allocating
+        # L is kept until a particle has moved correction_refresh since it was built (positions of
+        # that build in _l_x, _l_z), and rebuilt with the neighbour list, which re-sorts the particles
+        self.correction_refresh = cfg.wcsph.correction_refresh * self.h
+        self._l_x, self._l_z = np.zeros(n if self.gradient_correction else 1), np.zeros(n if self.gradient_correction else 1)
+        self._l_list_build = -1  # the neighbour list's build count when L was built (-1: never)
+        self.correction_builds = 0
         self.shifting = cfg.shifting.coefficient if cfg.wcsph.shifting else 0.0
         self.max_shift = cfg.shifting.max_shift * scene.dx
         if self.shifting:
@@ -117,9 +123,13 @@ class WcsphIntegrator:
         if self.split_depth > 0.0:
             pair_pressure = self.pair_pressure
             wcsph.subtract_reference_pressure(p.z, p.p, self.rho0, self.g, self.split_clearance, self.split_depth, pair_pressure)
-        if self.gradient_correction:
+        if self.gradient_correction and self._correction_stale():
             np.divide(p.mass, p.rho, out=self.volume)
             renormalisation_matrices(p.x, p.z, self.volume, p.kind, nl.start, nl.index, self.kernel, self.h, self.lxx, self.lxz, self.lzz, self.correction_min_determinant, self.correction_blend_width)
+            self._l_x[:] = p.x
+            self._l_z[:] = p.z
+            self._l_list_build = nl.builds
+            self.correction_builds += 1
         wcsph.rates(
             p.x, p.z, p.u, p.w, p.rho, pair_pressure, p.mass, p.kind, nl.start, nl.index,
             self.kernel, self.h, self.c0, self.rho0, self.g,
@@ -127,6 +137,12 @@ class WcsphIntegrator:
             self.gradient_correction, self.lxx, self.lxz, self.lzz,
             self.ax, self.az, self.drho, self.mu_max,
         )
+
+    def _correction_stale(self) -> bool:
+        if self._l_list_build != self.neighbours.builds or self.correction_refresh == 0.0:
+            return True
+        p = self.particles
+        return max_displacement(p.x, p.z, self._l_x, self._l_z) > self.correction_refresh
 
     def force_pressure(self) -> np.ndarray:
         """The pressure the pair term acts on (for body forces: see ``solver.body_force``)."""
@@ -166,12 +182,24 @@ class WcsphIntegrator:
         return dt
 
     def checkpoint_state(self) -> dict:
-        return {**{f"nl_{k}": v for k, v in self.neighbours.state().items()}, "half_move": self._half_move, **self.budget.state()}
+        state = {**{f"nl_{k}": v for k, v in self.neighbours.state().items()}, "half_move": self._half_move, **self.budget.state()}
+        if self.gradient_correction:
+            state["l_builds"] = self.correction_builds
+        if self.gradient_correction and self.correction_refresh > 0.0:
+            # the kept L belongs to the state: rebuilding it on resume would change the run
+            state.update(l_xx=self.lxx, l_xz=self.lxz, l_zz=self.lzz, l_volume=self.volume, l_x=self._l_x, l_z=self._l_z, l_list_build=self._l_list_build)
+        return state
 
     def restore_state(self, state: dict) -> None:
         self.neighbours.restore({k.removeprefix("nl_"): v for k, v in state.items() if k.startswith("nl_")})
         self._half_move = float(state["half_move"])
         self.budget.restore(state)
+        if "l_builds" in state:
+            self.correction_builds = int(state["l_builds"])
+        if self.gradient_correction and self.correction_refresh > 0.0 and "l_xx" in state:
+            for name, array in (("l_xx", self.lxx), ("l_xz", self.lxz), ("l_zz", self.lzz), ("l_volume", self.volume), ("l_x", self._l_x), ("l_z", self._l_z)):
+                array[:] = state[name]
+            self._l_list_build = int(state["l_list_build"])
 
     def _shift(self, dt):
         p, nl = self.particles, self.neighbours

@@ -28,6 +28,9 @@ class RunSummary:
     compile_time_s: float
     n_particles: int
     neighbour_builds: int
+    #: WCSPH with gradient correction: how many times the renormalisation matrices were built
+    #: (None where the solver has no such reuse)
+    correction_builds: int | None = None
 
     @property
     def particle_steps_per_s(self) -> float:
@@ -279,4 +282,5 @@ def run(scene, writer, progress: Progress | None = None, checkpoint_every: float
     wall = wall_before + time.perf_counter() - t_wall
     if progress is not None:
         progress.close(t, steps)
-    return RunSummary(status, t, steps, wall, compile_time, p.n, integrator.neighbours.builds)
+    correction_builds = integrator.correction_builds if getattr(integrator, "gradient_correction", False) and hasattr(integrator, "correction_builds") else None
+    return RunSummary(status, t, steps, wall, compile_time, p.n, integrator.neighbours.builds, correction_builds)

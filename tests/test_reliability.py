@@ -273,6 +273,8 @@ def test_killed_and_resumed_run_equals_uninterrupted(tmp_path, scene, extra):
         np.testing.assert_array_equal(a[name].values, b[name].values, err_msg=name)
     assert b.attrs["status"] == "ok" and "resumed_at" in b.attrs and b.attrs["resumed_by"].endswith("--resume")
     assert b.attrs["n_steps"] == a.attrs["n_steps"]
+    if "correction_matrix_builds" in a.attrs:  # WCSPH's kept L travels in the checkpoint
+        assert b.attrs["correction_matrix_builds"] == a.attrs["correction_matrix_builds"] < 2 * a.attrs["n_steps"]
     # the resumed segment took less than the whole uninterrupted loop plus a minute's slack
     assert earlier + HOUR < b.attrs["wall_time_loop_s"] < earlier + HOUR + a.attrs["wall_time_loop_s"] + 60.0
     assert b.attrs["particle_steps_per_s"] == pytest.approx(b.attrs["n_particles"] * b.attrs["n_steps"] / b.attrs["wall_time_loop_s"], rel=1e-9)

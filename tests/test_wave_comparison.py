@@ -207,6 +207,9 @@ def test_method_label_names_every_setting_that_differs_from_the_defaults():
     assert method_label("wcsph", blended) == "wcsph det M 0.5-0.8"
     assert method_label("wcsph", {"wcsph": {"correction_min_determinant": 0.4}}) == "wcsph det M 0.4"
     assert method_label("wcsph", {"wcsph": {"gradient_correction": False, "correction_blend_width": 0.3}}) == "wcsph plain gradient"  # no correction, nothing to blend
+    assert method_label("wcsph", {"wcsph": {"correction_refresh": 0.0}}) == "wcsph L rebuilt every evaluation"
+    assert method_label("wcsph", {"wcsph": {"correction_refresh": 0.05}}) == "wcsph L kept to 0.05h"
+    assert method_label("wcsph", {"wcsph": {"gradient_correction": False, "correction_refresh": 0.0}}) == "wcsph plain gradient"  # no L to keep
     assert method_label("wcsph", {"wcsph": {"split_depth": 4.0}}) == "wcsph split over 4h"
     assert method_label("wcsph", {"wcsph": {"pressure_gradient": "symmetric", "split_depth": 4.0}}) == "wcsph symmetric pressure"  # no split to fade in
     assert method_label("isph", {"wcsph": {"split_depth": 4.0}}) == "isph"
@@ -229,7 +232,7 @@ def test_every_option_a_study_method_can_set_changes_its_label():
     spec.loader.exec_module(wave_scene)
     schema = common_schema("wave_tank")
     # options that act only with another one on: the label is asked to change on top of that one
-    acts_with = {"correction_min_determinant": {"gradient_correction": True}, "correction_blend_width": {"gradient_correction": True}}
+    acts_with = {"correction_min_determinant": {"gradient_correction": True}, "correction_blend_width": {"gradient_correction": True}, "correction_refresh": {"gradient_correction": True}}
     assert wave_scene.METHOD_FIELDS
     for key, (group, field) in wave_scene.METHOD_FIELDS.items():
         spec_ = schema[group][field]

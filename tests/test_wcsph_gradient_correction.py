@@ -89,3 +89,58 @@ def test_the_correction_fades_in_over_its_blend_width():
     step = matrices(d0, 0.0)
     for got, inverse, identity in zip(step, full, (1.0, 0.0, 1.0)):
         np.testing.assert_allclose(got[fluid], np.where(det_m >= d0, inverse, identity)[fluid], rtol=0, atol=1e-12)
+
+
+def test_matrices_are_kept_until_a_particle_has_moved_the_refresh_distance():
+    """``wcsph.correction_refresh`` r: L is rebuilt when some particle is more than r h from where
+    it was at the last build, or the neighbour list was rebuilt (which re-sorts the particles), and
+    is then the matrices of the current positions and densities; otherwise it is kept unchanged."""
+    from solver.renormalisation import renormalisation_matrices
+
+    refresh = 0.05
+    scene = build_scene(load_config("standing_wave", ["resolution.dx=0.05", f"wcsph.correction_refresh={refresh}"]))
+    integrator = make_integrator(scene)
+    p, nl = scene.particles, integrator.neighbours
+    nl.build(p)
+
+    def fresh():
+        out = [np.zeros(p.n) for _ in range(3)]
+        renormalisation_matrices(p.x, p.z, p.mass / p.rho, p.kind, nl.start, nl.index, integrator.kernel, scene.h, *out, integrator.correction_min_determinant, integrator.correction_blend_width)
+        return out
+
+    def assert_in_use(expected):
+        for got, want in zip((integrator.lxx, integrator.lxz, integrator.lzz), expected):
+            np.testing.assert_array_equal(got, want)
+
+    integrator._rates(0.0)
+    assert integrator.correction_builds == 1
+    first = fresh()
+    assert_in_use(first)
+    interior = np.flatnonzero(p.kind == FLUID)[p.n_fluid // 2]
+    p.rho[:] *= 1.001  # densities alone do not trigger a rebuild
+    p.x[interior] += 0.99 * refresh * scene.h
+    integrator._rates(0.0)
+    assert integrator.correction_builds == 1
+    assert_in_use(first)
+    assert not np.array_equal(fresh()[0], first[0])  # the kept L is not today's: the test can tell
+    p.x[interior] += 0.02 * refresh * scene.h
+    integrator._rates(0.0)
+    assert integrator.correction_builds == 2
+    assert_in_use(fresh())
+    nl.build(p)  # re-sorts: the kept rows would belong to other particles
+    integrator._rates(0.0)
+    assert integrator.correction_builds == 3
+    assert_in_use(fresh())
+
+
+def test_refresh_zero_rebuilds_the_matrices_at_every_evaluation():
+    scene = build_scene(load_config("standing_wave", ["resolution.dx=0.05", "wcsph.correction_refresh=0"]))
+    integrator = make_integrator(scene)
+    evaluations = []
+    evaluate = integrator._rates
+    integrator._rates = lambda t: (evaluations.append(t), evaluate(t))
+    t = 0.0
+    for _ in range(3):
+        t += integrator.step(t, 1.0)
+    assert len(evaluations) >= 3 * integrator.evaluations_per_step
+    assert integrator.correction_builds == len(evaluations)

@@ -3,7 +3,7 @@
 solvers: [wcsph, isph]
 
 wave_tank:
-  methods:  # name (labels the run files) -> solver, and kernel, h/dx, cfl, viscosity and (WCSPH) boundary, gradient_correction, correction_min_determinant, correction_blend_width and split_depth where not the scene defaults
+  methods:  # name (labels the run files) -> solver, and kernel, h/dx, cfl, viscosity and (WCSPH) boundary, gradient_correction, correction_min_determinant, correction_blend_width, correction_refresh and split_depth where not the scene defaults
     isph: {solver: isph}
     # wcsph and wcsph_wendland (here and in the sway sections) keep the plain pressure gradient, the
     # scene default before 2026-12-23 and what every README number of theirs was measured with;
@@ -27,7 +27,9 @@ wave_tank:
     # 8.5% (kd = 1.6) and 5.5% (kd = 2.0) low; at 4h the d/dx = 40 tanks at kd = 1.6, 2.0 and 2.5
     # meet every issue #4 target, and the standing wave's period error is -0.20% against -1.88%.
     # Not the scene default: the plain quartic's lattice gets stiffer (README, "At d/dx = 20, kd = 1.6")
-    wcsph_corrected: {solver: wcsph, kernel: wendland_c2, h_over_dx: 1.7, viscosity: laminar, boundary: extrapolated, gradient_correction: true, correction_min_determinant: 0.5, correction_blend_width: 0.3, split_depth: 4.0}
+    # It rebuilds the correction's matrices at every evaluation (correction_refresh 0), as every README
+    # number of it was measured; the scene default keeps them until a particle has moved 0.01 h
+    wcsph_corrected: {solver: wcsph, kernel: wendland_c2, h_over_dx: 1.7, viscosity: laminar, boundary: extrapolated, gradient_correction: true, correction_min_determinant: 0.5, correction_blend_width: 0.3, correction_refresh: 0.0, split_depth: 4.0}
   kd: [0.6, 0.8, 1.0, 1.3, 1.6, 2.0, 2.5]  # the frequency grid, as relative depth
   depth_over_dx: [40]  # resolutions of the grid
   convergence:  # extra runs at one kd for error against run time

@@ -3,7 +3,7 @@
 solvers: [wcsph, isph]
 
 wave_tank:
-  methods:  # name (labels the run files) -> solver, and kernel, h/dx, cfl, viscosity and (WCSPH) boundary, gradient_correction, correction_min_determinant, correction_blend_width and split_depth where not the scene defaults
+  methods:  # name (labels the run files) -> solver, and kernel, h/dx, cfl, viscosity and (WCSPH) boundary, gradient_correction, correction_min_determinant, correction_blend_width, correction_refresh and split_depth where not the scene defaults
     isph: {solver: isph}
     # wcsph and wcsph_wendland (here and in the sway sections) keep the plain pressure gradient, the
     # scene default before 2026-12-23 and what every README number of theirs was measured with;
@@ -22,7 +22,9 @@ wave_tank:
     # det M = 0.5 to 0.8, so the free-surface row keeps the plain gradient: switched on at det M =
     # 0.6 instead, it left 5-20% of the wave amplitude as surface noise at the gauges, against 1.5-4.5%
     # blended (README, "WCSPH's kernel gradient correction" and "Blending the correction in")
-    wcsph_corrected: {solver: wcsph, kernel: wendland_c2, h_over_dx: 1.7, viscosity: laminar, boundary: extrapolated, gradient_correction: true, correction_min_determinant: 0.5, correction_blend_width: 0.3}
+    # It rebuilds the correction's matrices at every evaluation (correction_refresh 0), as every README
+    # number of it was measured; the scene default keeps them until a particle has moved 0.01 h
+    wcsph_corrected: {solver: wcsph, kernel: wendland_c2, h_over_dx: 1.7, viscosity: laminar, boundary: extrapolated, gradient_correction: true, correction_min_determinant: 0.5, correction_blend_width: 0.3, correction_refresh: 0.0}
   kd: [0.6, 1.0, 1.6]  # the frequency grid, as relative depth
   depth_over_dx: [10]  # resolutions of the grid
   convergence:  # extra runs at one kd for error against run time

@@ -36,6 +36,7 @@ METHOD_FIELDS = {
     "gradient_correction": ("wcsph", "gradient_correction"),
     "correction_min_determinant": ("wcsph", "correction_min_determinant"),
     "correction_blend_width": ("wcsph", "correction_blend_width"),
+    "correction_refresh": ("wcsph", "correction_refresh"),
     "split_depth": ("wcsph", "split_depth"),
 }
 METHOD_KEYS = {"solver", "kernel", "h_over_dx", "cfl", *METHOD_FIELDS}
