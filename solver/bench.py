@@ -26,6 +26,8 @@ VARIANTS = {
     "wcsph": ["solver=wcsph"],  # the scene default: the pressure term's kernel gradient correction on
     # without the correction: one neighbour pass fewer per evaluation (the "wcsph" line before 2026-12-23)
     "wcsph_plain": ["solver=wcsph", "wcsph.gradient_correction=false"],
+    # the correction with its matrices rebuilt at every evaluation (as it was made the default)
+    "wcsph_every_l": ["solver=wcsph", "wcsph.correction_refresh=0"],
     "isph": ["solver=isph"],
 }
 
@@ -45,7 +47,10 @@ def _scene(n_target: int, solver: str):
     return build_scene(load_config("dam_break", [*VARIANTS[solver], f"resolution.dx={dx!r}"]))
 
 
-def measure(n_target: int, threads: int, steps: int | None, solver: str = "wcsph") -> dict:
+def measure(n_target: int, threads: int, steps: int | None, solver: str = "wcsph", repeats: int = 1) -> dict:
+    """Throughput of ``steps`` whole time steps, timed ``repeats`` times in a row on the same run:
+    the row's rate is the fastest repeat's (a shared machine only ever slows a run down), and
+    ``wall_s_repeats`` keeps every repeat's time, so the scatter is on record."""
     numba.set_num_threads(threads)
     scene = _scene(n_target, solver)
     integrator = make_integrator(scene)
@@ -55,22 +60,32 @@ def measure(n_target: int, threads: int, steps: int | None, solver: str = "wcsph
     for _ in range(3):  # warm-up: compilation and first list build are not throughput
         t += integrator.step(t, 1.0)
     ppe0 = getattr(integrator, "ppe_seconds", 0.0)
-    t0 = time.perf_counter()
-    for _ in range(steps):
-        t += integrator.step(t, 1.0)
-    wall = time.perf_counter() - t0
+    corrected = getattr(integrator, "gradient_correction", False) and hasattr(integrator, "correction_builds")
+    l_builds0 = integrator.correction_builds if corrected else 0
+    walls = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            t += integrator.step(t, 1.0)
+        walls.append(time.perf_counter() - t0)
+    wall = min(walls)
     rate = n * steps / wall
     return {
         "solver": solver,
         "n_particles": n,
         "threads": threads,
         "steps": steps,
+        "repeats": repeats,
         "wall_s": wall,
+        "wall_s_repeats": walls,
         "particle_steps_per_s": rate,
         "evaluations_per_step": integrator.evaluations_per_step,
         "particle_evaluations_per_s": rate * integrator.evaluations_per_step,
         "seconds_per_step": wall / steps,
         "ppe_fraction": (getattr(integrator, "ppe_seconds", 0.0) - ppe0) / wall,
+        # WCSPH's kept renormalisation matrices: the share of evaluations that rebuilt them, which
+        # depends on how fast the particles move (the column starts at rest); None without
+        "correction_builds_per_evaluation": (integrator.correction_builds - l_builds0) / (repeats * steps * integrator.evaluations_per_step) if corrected else None,
         # the OpenBLAS / OpenMP pool ISPH's pressure solve ran on (None: every core)
         "library_threads": library_thread_cap(),
         "openmp_wait_policy": openmp_wait_policy(),
@@ -84,9 +99,18 @@ def _print(row: dict, as_json: bool) -> None:
         print(f"{row['solver']:15s} threads {row['threads']}: cost per step ~ N^{row['cost_exponent']:.3f}", flush=True)
     else:
         extra = f"  {1e3 * row['seconds_per_step']:8.1f} ms/step, PPE {100 * row['ppe_fraction']:4.1f}%" if row["solver"] == "isph" else ""
+        if row.get("correction_builds_per_evaluation") is not None:
+            extra += f"  (L rebuilt at {100 * row['correction_builds_per_evaluation']:.0f}% of evaluations)"
         print(f"{row['solver']:15s} N = {row['n_particles']:7d}  threads {row['threads']}  "
               f"{row['particle_steps_per_s'] / 1e6:6.3f} M particle-steps/s  "
-              f"{row['particle_evaluations_per_s'] / 1e6:6.3f} M evaluations/s{extra}", flush=True)
+              f"{row['particle_evaluations_per_s'] / 1e6:6.3f} M evaluations/s{extra}{_spread(row)}", flush=True)
+
+
+def _spread(row: dict) -> str:
+    walls = row.get("wall_s_repeats", [])
+    if len(walls) < 2:
+        return ""
+    return f"  [best of {len(walls)}; slowest {100 * (max(walls) / min(walls) - 1):.0f}% slower]"
 
 
 def main_per_thread_count(args) -> int:
@@ -98,6 +122,7 @@ def main_per_thread_count(args) -> int:
                    "--sizes", *map(str, args.sizes), "--solvers", *args.solvers]
         if args.steps is not None:
             command += ["--steps", str(args.steps)]
+        command += ["--repeats", str(args.repeats)]
         with subprocess.Popen(command, env=capped_environment(th), stdout=subprocess.PIPE, text=True) as child:
             for line in child.stdout:
                 _print(json.loads(line), args.json)
@@ -112,7 +137,7 @@ def main(args) -> int:
     for solver in args.solvers:
         for th in threads:
             for size in args.sizes:
-                row = measure(size, th, args.steps, solver)
+                row = measure(size, th, args.steps, solver, args.repeats)
                 rows.append(row)
                 _print(row, args.json)
     for solver in args.solvers:

@@ -17,7 +17,7 @@ from pathlib import Path
 from .library_threads import cap_library_threads, let_idle_openmp_threads_sleep, openmp_wait_policy
 
 #: the names of solver.bench.VARIANTS (not imported here: that would load numba for --help)
-BENCH_VARIANTS = ("wcsph", "wcsph_plain", "isph")
+BENCH_VARIANTS = ("wcsph", "wcsph_plain", "wcsph_every_l", "isph")
 
 EXIT_BAD_INPUT = 2
 EXIT_FAILED_RUN = 3
@@ -50,7 +50,8 @@ def _parser() -> argparse.ArgumentParser:
     bench.add_argument("--sizes", type=int, nargs="+", default=[10_000, 40_000, 160_000], help="approximate particle counts")
     bench.add_argument("--steps", type=int, default=None, help="time steps per measurement (default: scaled to size)")
     bench.add_argument("--threads", type=int, nargs="+", default=None, help="thread counts (default: 1 and all)")
-    bench.add_argument("--solvers", nargs="+", choices=BENCH_VARIANTS, default=list(BENCH_VARIANTS), help="solvers to measure (wcsph: the scene default, with wcsph.gradient_correction; wcsph_plain: without it)")
+    bench.add_argument("--repeats", type=int, default=3, help="timings per measurement, one after the other on the same run; the fastest is reported (default 3)")
+    bench.add_argument("--solvers", nargs="+", choices=BENCH_VARIANTS, default=list(BENCH_VARIANTS), help="solvers to measure (wcsph: the scene default, with wcsph.gradient_correction and its matrices kept while the particles move less than correction_refresh; wcsph_plain: without the correction; wcsph_every_l: with the matrices rebuilt at every evaluation)")
     return parser
 
 
@@ -175,6 +176,10 @@ def _cmd_bench(args) -> int:
     one-thread ISPH figure would otherwise use every core in its pressure solve)."""
     if args.threads is not None and min(args.threads) < 1:
         return _error(f"--threads must be >= 1, got {min(args.threads)}")
+    if args.repeats < 1:
+        return _error(f"--repeats must be >= 1, got {args.repeats}")
+    if args.steps is not None and args.steps < 1:
+        return _error(f"--steps must be >= 1, got {args.steps}")
     if args.threads is not None and len(set(args.threads)) == 1:
         cap_library_threads(args.threads[0])
         from .bench import main as bench_main

@@ -67,7 +67,13 @@ def test_bench_measures_each_thread_count_on_library_pools_of_that_size():
     rows = [json.loads(line) for line in done.stdout.splitlines()]
     assert [(r["threads"], r["library_threads"]) for r in rows] == [(n, n) for n in counts]
     assert all(r["particle_steps_per_s"] > 0 and r["evaluations_per_step"] == 2 for r in rows)
+    # the rate is the fastest of the repeats, all of which are on record
+    assert all(r["repeats"] == 3 and len(r["wall_s_repeats"]) == 3 and r["wall_s"] == min(r["wall_s_repeats"]) for r in rows)
+    assert all(r["particle_steps_per_s"] == pytest.approx(r["n_particles"] * r["steps"] / r["wall_s"]) for r in rows)
+    assert all(0.0 <= r["correction_builds_per_evaluation"] <= 1.0 for r in rows)  # the default wcsph keeps L
     assert main(["bench", "--threads", "0"]) == 2
+    assert main(["bench", "--repeats", "0"]) == 2
+    assert main(["bench", "--steps", "0"]) == 2
 
 
 @pytest.mark.parametrize("policy, libgomp_reads", [(None, "PASSIVE"), ("active", "ACTIVE")])
