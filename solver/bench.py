@@ -60,8 +60,7 @@ def measure(n_target: int, threads: int, steps: int | None, solver: str = "wcsph
     for _ in range(3):  # warm-up: compilation and first list build are not throughput
         t += integrator.step(t, 1.0)
     ppe0 = getattr(integrator, "ppe_seconds", 0.0)
-    corrected = getattr(integrator, "gradient_correction", False) and hasattr(integrator, "correction_builds")
-    l_builds0 = integrator.correction_builds if corrected else 0
+    l_builds0 = integrator.correction_builds
     walls = []
     for _ in range(repeats):
         t0 = time.perf_counter()
@@ -85,7 +84,7 @@ def measure(n_target: int, threads: int, steps: int | None, solver: str = "wcsph
         "ppe_fraction": (getattr(integrator, "ppe_seconds", 0.0) - ppe0) / wall,
         # WCSPH's kept renormalisation matrices: the share of evaluations that rebuilt them, which
         # depends on how fast the particles move (the column starts at rest); None without
-        "correction_builds_per_evaluation": (integrator.correction_builds - l_builds0) / (repeats * steps * integrator.evaluations_per_step) if corrected else None,
+        "correction_builds_per_evaluation": (integrator.correction_builds - l_builds0) / (repeats * steps * integrator.evaluations_per_step) if l_builds0 is not None else None,
         # the OpenBLAS / OpenMP pool ISPH's pressure solve ran on (None: every core)
         "library_threads": library_thread_cap(),
         "openmp_wait_policy": openmp_wait_policy(),

@@ -103,7 +103,8 @@ class WcsphIntegrator:
         self.correction_refresh = cfg.wcsph.correction_refresh * self.h
         self._l_x, self._l_z = np.zeros(n if self.gradient_correction else 1), np.zeros(n if self.gradient_correction else 1)
         self._l_list_build = -1  # the neighbour list's build count when L was built (-1: never)
-        self.correction_builds = 0
+        #: how many times L was built (None with the plain term: there is no L)
+        self.correction_builds = 0 if self.gradient_correction else None
         self.shifting = cfg.shifting.coefficient if cfg.wcsph.shifting else 0.0
         self.max_shift = cfg.shifting.max_shift * scene.dx
         if self.shifting:
@@ -187,7 +188,8 @@ class WcsphIntegrator:
             state["l_builds"] = self.correction_builds
         if self.gradient_correction and self.correction_refresh > 0.0:
             # the kept L belongs to the state: rebuilding it on resume would change the run
-            state.update(l_xx=self.lxx, l_xz=self.lxz, l_zz=self.lzz, l_volume=self.volume, l_x=self._l_x, l_z=self._l_z, l_list_build=self._l_list_build)
+            # (the volumes it was built from are not: the next build recomputes them first)
+            state.update(l_xx=self.lxx, l_xz=self.lxz, l_zz=self.lzz, l_x=self._l_x, l_z=self._l_z, l_list_build=self._l_list_build)
         return state
 
     def restore_state(self, state: dict) -> None:
@@ -196,8 +198,8 @@ class WcsphIntegrator:
         self.budget.restore(state)
         if "l_builds" in state:
             self.correction_builds = int(state["l_builds"])
-        if self.gradient_correction and self.correction_refresh > 0.0 and "l_xx" in state:
-            for name, array in (("l_xx", self.lxx), ("l_xz", self.lxz), ("l_zz", self.lzz), ("l_volume", self.volume), ("l_x", self._l_x), ("l_z", self._l_z)):
+        if "l_xx" in state:  # saved exactly when L is kept (the resumed scene is the saved one)
+            for name, array in (("l_xx", self.lxx), ("l_xz", self.lxz), ("l_zz", self.lzz), ("l_x", self._l_x), ("l_z", self._l_z)):
                 array[:] = state[name]
             self._l_list_build = int(state["l_list_build"])
 
@@ -216,6 +218,8 @@ class IsphIntegrator:
     """Projection ISPH: predictor, PPE (BiCGSTAB + AMG, warm-started), corrector, shifting."""
 
     evaluations_per_step = 1
+    #: ISPH renormalises at every step and keeps no matrices: nothing to count
+    correction_builds = None
     #: the body force is the surface pressure integral: the renormalised gradient exchanges no
     #: pairwise momentum with the body's dummies (solver.body_force)
     body_force_estimate = "surface"

@@ -29,7 +29,7 @@ class RunSummary:
     n_particles: int
     neighbour_builds: int
     #: WCSPH with gradient correction: how many times the renormalisation matrices were built
-    #: (None where the solver has no such reuse)
+    #: (None where the solver keeps none)
     correction_builds: int | None = None
 
     @property
@@ -282,5 +282,4 @@ def run(scene, writer, progress: Progress | None = None, checkpoint_every: float
     wall = wall_before + time.perf_counter() - t_wall
     if progress is not None:
         progress.close(t, steps)
-    correction_builds = integrator.correction_builds if getattr(integrator, "gradient_correction", False) and hasattr(integrator, "correction_builds") else None
-    return RunSummary(status, t, steps, wall, compile_time, p.n, integrator.neighbours.builds, correction_builds)
+    return RunSummary(status, t, steps, wall, compile_time, p.n, integrator.neighbours.builds, integrator.correction_builds)
