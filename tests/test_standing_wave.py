@@ -129,9 +129,10 @@ def test_hydrostatic_split_removes_most_of_the_stiffness(plain_sloshing):
 
 def test_period_within_two_percent_of_linear_theory(sloshing, plain_sloshing):
     """Issue #2's 2%, with the scene's defaults (quartic at h = 1.3 dx, DBC walls, the pressure
-    term's gradient correction): measured -1.55%, decay 18.7% per period, over these 3 s. The
-    error grows as the wave decays: over the scene's full 4 s the same run gives -2.09% (2 / 3.5 s:
-    -1.39 / -1.89%; README, "Foundation scenes"). The correction must also be what meets it: the
+    term's gradient correction, its matrices kept to 0.01 h): measured -1.60%, decay 18.9% per
+    period, over these 3 s (-1.55%, 18.7% with L rebuilt at every evaluation). The error grows as
+    the wave decays: over the scene's full 4 s the same run gives -2.06% (-2.09% rebuilt every
+    evaluation; README, "Foundation scenes"). The correction must also be what meets it: the
     same run without it is at least three times as far off (measured -7.46%, 24.2% per period)."""
     _, _, fit = sloshing
     error = fit.period / linear_period(1.0, 0.5) - 1.0
@@ -139,7 +140,27 @@ def test_period_within_two_percent_of_linear_theory(sloshing, plain_sloshing):
     print(f"standing wave WCSPH, defaults: T = {fit.period:.4f} s, error {100 * error:+.2f}%, decay/period {100 * fit.decay_per_period:.1f}%; plain gradient {100 * plain_error:+.2f}%")
     assert abs(error) < 0.02
     assert abs(plain_error) > 3.0 * abs(error)
-    assert fit.decay_per_period < 0.22  # measured 18.7% (uncorrected 24.2%)
+    assert fit.decay_per_period < 0.22  # measured 18.9% (uncorrected 24.2%)
+
+
+@pytest.fixture(scope="module")
+def every_evaluation_sloshing(tmp_path_factory):
+    """The default correction with its matrices rebuilt at every evaluation."""
+    return _sloshing(tmp_path_factory, ["--set", "wcsph.correction_refresh=0"])
+
+
+def test_keeping_the_matrices_leaves_the_period_and_decay(sloshing, every_evaluation_sloshing):
+    """The default keeps L until a particle has moved 0.01 h (``wcsph.correction_refresh``). Over
+    these 3 s that moved the period error from -1.55% to -1.60% and the decay per period from
+    18.7% to 18.9% (0.02 h: -1.66%, 19.0%; 0.1 h: -1.65%, 21.7%, README). Bounds: a fifth of
+    issue #2's 2% for the period and one point of decay, eight and five times what was measured;
+    keeping L ten times as long (0.1 h) moved the decay by 3.0 points and fails."""
+    t_lin = linear_period(1.0, 0.5)
+    kept, every = sloshing[2], every_evaluation_sloshing[2]
+    print(f"standing wave WCSPH: L kept {100 * (kept.period / t_lin - 1):+.2f}%, {100 * kept.decay_per_period:.1f}%; every evaluation {100 * (every.period / t_lin - 1):+.2f}%, {100 * every.decay_per_period:.1f}%")
+    assert abs(kept.period - every.period) / t_lin < 0.004
+    assert abs(kept.decay_per_period - every.decay_per_period) < 0.01
+    assert sloshing[0].attrs["correction_matrix_builds"] < 0.1 * every_evaluation_sloshing[0].attrs["correction_matrix_builds"]  # measured 2.5%
 
 
 RESOLVED = ["--set", "kernel=wendland_c2", "--set", "resolution.h_over_dx=1.7", "--set", "wave.amplitude=0.05", "--set", "wcsph.gradient_correction=false"]
