@@ -97,7 +97,7 @@ class WcsphIntegrator:
         self.correction_blend_width = cfg.wcsph.correction_blend_width
         # length-1 placeholders when off: the kernel reads them only with gradient correction on
         self.lxx, self.lxz, self.lzz = (np.full(n if self.gradient_correction else 1, v) for v in (1.0, 0.0, 1.0))
-        self.volume = np.zeros(n if self.gradient_correction else 1)  # m / rho, refilled per L build without allocating
+        self.volume = np.zeros(n)  # m / rho, refilled at every evaluation without allocating
         # L is kept until a particle has moved correction_refresh since it was built (positions of
         # that build in _l_x, _l_z), and rebuilt with the neighbour list, which re-sorts the particles
         self.correction_refresh = cfg.wcsph.correction_refresh * self.h
@@ -124,8 +124,8 @@ class WcsphIntegrator:
         if self.split_depth > 0.0:
             pair_pressure = self.pair_pressure
             wcsph.subtract_reference_pressure(p.z, p.p, self.rho0, self.g, self.split_clearance, self.split_depth, pair_pressure)
+        np.divide(p.mass, p.rho, out=self.volume)
         if self.gradient_correction and self._correction_stale():
-            np.divide(p.mass, p.rho, out=self.volume)
             renormalisation_matrices(p.x, p.z, self.volume, p.kind, nl.start, nl.index, self.kernel, self.h, self.lxx, self.lxz, self.lzz, self.correction_min_determinant, self.correction_blend_width)
             self._l_x[:] = p.x
             self._l_z[:] = p.z
@@ -135,7 +135,7 @@ class WcsphIntegrator:
             p.x, p.z, p.u, p.w, p.rho, pair_pressure, p.mass, p.kind, nl.start, nl.index,
             self.kernel, self.h, self.c0, self.rho0, self.g,
             self.viscosity, self.alpha, self.nu, self.diffusion, self.delta, self.boundary_forces, not self.extrapolated_walls, self.split_clearance, self.split_depth,
-            self.gradient_correction, self.lxx, self.lxz, self.lzz,
+            self.gradient_correction, self.lxx, self.lxz, self.lzz, self.volume,
             self.ax, self.az, self.drho, self.mu_max,
         )
 
@@ -188,7 +188,7 @@ class WcsphIntegrator:
             state["l_builds"] = self.correction_builds
         if self.gradient_correction and self.correction_refresh > 0.0:
             # the kept L belongs to the state: rebuilding it on resume would change the run
-            # (the volumes it was built from are not: the next build recomputes them first)
+            # (the volumes it was built from are not: every evaluation recomputes them first)
             state.update(l_xx=self.lxx, l_xz=self.lxz, l_zz=self.lzz, l_x=self._l_x, l_z=self._l_z, l_list_build=self._l_list_build)
         return state
 

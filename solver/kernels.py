@@ -47,7 +47,13 @@ def kernel_value(kind, r, h):
 
 @numba.njit(cache=True, inline="always")
 def kernel_gradient_factor(kind, r, h):
-    q = r / h
+    return kernel_gradient_factor_of_q(kind, r / h, h)
+
+
+@numba.njit(cache=True, inline="always")
+def kernel_gradient_factor_of_q(kind, q, h):
+    """F at q = r / h: for pair loops that multiply r by a 1 / h computed once, because a division
+    per pair costs about as much as the polynomial (numba's inlining does not hoist it)."""
     if q >= 2.0:
         return 0.0
     if kind == QUARTIC:

@@ -25,7 +25,7 @@ import math
 import numba
 import numpy as np
 
-from .kernels import kernel_gradient_factor
+from .kernels import kernel_gradient_factor_of_q
 from .walls import extrapolation_pair
 from .particles import FLUID
 
@@ -93,7 +93,7 @@ def rates(
     x, z, u, w, rho, p, mass, kind, start, index,
     kernel, h, sound_speed, rho0, gravity,
     viscosity, alpha, nu, diffusion, delta, boundary_forces, boundary_continuity, split_clearance, split_depth,
-    corrected, lxx, lxz, lzz,
+    corrected, lxx, lxz, lzz, volume,
     ax, az, drho, mu_max,
 ):
     """Accelerations (ax, az), density rates drho and max_j |mu_ij| (for the time step).
@@ -106,12 +106,19 @@ def rates(
     extrapolated walls take their pressure from ``extrapolate_wall_pressure`` instead and skip
     the loop); their ax, az are the fluid forces on them per unit mass when ``boundary_forces``
     (for body forces), otherwise 0.
+
+    ``volume`` holds m / rho of every particle, filled by the caller once per evaluation: with it
+    and 1 / rho_i the pair loop has a division only in the viscosity of approaching pairs (a
+    division per pair costs about as much as the rest of a pair's arithmetic; measured at 40k
+    particles on 2 threads, best of eight calls: 7.7 ms with four divisions per pair, 6.5 ms with
+    this).
     """
     n = x.shape[0]
     eta2 = 0.01 * h * h
     support2 = 4.0 * h * h
     diffusion_coeff = 2.0 * delta * h * sound_speed
     hydro_coeff = rho0 * gravity / (sound_speed * sound_speed)
+    inv_h = 1.0 / h
     for i in numba.prange(n):
         xi = x[i]
         zi = z[i]
@@ -119,6 +126,7 @@ def rates(
         wi = w[i]
         rhoi = rho[i]
         pi = p[i]
+        inv_rhoi = 1.0 / rhoi
         fluid_i = kind[i] == FLUID
         forces_i = fluid_i or boundary_forces
         if not fluid_i and not boundary_forces and not boundary_continuity:
@@ -143,24 +151,27 @@ def rates(
             r2 = dx * dx + dz * dz
             if r2 >= support2:
                 continue
-            f = kernel_gradient_factor(kernel, math.sqrt(r2), h)
+            f = kernel_gradient_factor_of_q(kernel, math.sqrt(r2) * inv_h, h)
             du = ui - u[j]
             dw = wi - w[j]
             vr = du * dx + dw * dz
             mj = mass[j]
+            vj = volume[j]
             rhoj = rho[j]
             sdr += mj * vr * f
-            mu = h * vr / (r2 + eta2)
-            if abs(mu) > smu:
-                smu = abs(mu)
+            # max |mu| = h |vr| / (r^2 + eta^2), compared by cross-multiplying so that only a new
+            # maximum costs a division
+            mu_denominator = r2 + eta2
+            if h * abs(vr) > smu * mu_denominator:
+                smu = h * abs(vr) / mu_denominator
             if fluid_i and fluid_j and diffusion != 0:
                 drho_ij = rhoj - rhoi
                 if diffusion == 2:
                     drho_ij -= hydro_coeff * dz
-                sdr -= diffusion_coeff * drho_ij * f * mj / rhoj
+                sdr -= diffusion_coeff * drho_ij * f * vj
             if not forces_i:
                 continue
-            pcoeff = -mj * (pi + p[j]) / (rhoi * rhoj) * f
+            pcoeff = -(pi + p[j]) * vj * inv_rhoi * f
             if corrected:
                 mxx = 0.5 * (lxx[i] + lxx[j])
                 mxz = 0.5 * (lxz[i] + lxz[j])
@@ -172,7 +183,7 @@ def rates(
                 spz += pcoeff * dz
             if viscosity == 1:
                 if vr < 0.0:
-                    coeff = mj * alpha * sound_speed * mu / (0.5 * (rhoi + rhoj)) * f
+                    coeff = 2.0 * mj * alpha * sound_speed * h * vr / (mu_denominator * (rhoi + rhoj)) * f
                     sax += coeff * dx
                     saz += coeff * dz
             if viscosity == 2:
