@@ -514,7 +514,7 @@ def test_isph_large_sway_without_tension_stays_below_the_body_s_work(tmp_path):
 @pytest.mark.xfail(
     strict=True,
     raises=AssertionError,
-    reason="the R/dx = 10 ISPH run blows up before its 4.6 s in 4 of 4 round-off realisations "
+    reason="the R/dx = 10 ISPH run blows up before its 4.6 s in 4 of 5 round-off realisations tried "
     "(2026-12-24: default seed 3.39 s, seeds 1 and 2 at 3.46 and 4.58 s, the build that recorded the "
     "numbers below at 4.00 s; README, 'Vugts' semicircle')",
 )
@@ -526,8 +526,9 @@ def test_isph_semicircle_at_twice_the_resolution_radiates_and_matches_potential_
     Bounds as at R/dx = 5: 10% on the wave and on a22 against either reference, 5 deg on the
     phase, 10% on b22.
 
-    That run was not typical. Re-run on one thread on 2026-12-24, the scene fails its health
-    check in every realisation tried. The default seed fails at t = 3.47 s: the kinetic energy jumps
+    That run was not typical. Re-run on one thread on 2026-12-24, the scene failed its health
+    check in four of the five realisations tried (the fifth, a command-line run of the default
+    seed, was stopped calm at 3.45 s). The default seed fails at t = 3.47 s: the kinetic energy jumps
     from 0.59 to 5944 J/m within one sample between 3.39 and 3.41 s, then particles escape. Seed
     1 fails at 3.46 s and seed 2 at 4.58 s, and the commit that recorded the numbers (e2990a8)
     fails at 4.00 s (time step collapsed). So the failure is of the scene, not of a later change.
