@@ -45,9 +45,20 @@ def reference_rates(scene, integrator):
     p = scene.particles
     h, c0, rho0, g = scene.h, integrator.c0, scene.rho0, scene.gravity
     alpha, delta = cfg.fluid.alpha, cfg.wcsph.delta
-    pair_pressure = integrator.force_pressure()
     assert np.allclose(p.p, rho0 * c0**2 / GAMMA * ((p.rho / rho0) ** GAMMA - 1.0), rtol=1e-12, atol=1e-9)
     fluid = p.kind == FLUID
+    # the split form's pair pressure p - rho0 g q(z), q the docstring's reference head, and its
+    # slope dq/dz, whose term is added exactly (both zero with the symmetric form)
+    q = np.zeros(p.n)
+    slope = np.zeros(p.n)
+    if cfg.wcsph.pressure_gradient == "hydrostatic_split":
+        depth = integrator.split_depth
+        s = p.z + integrator.split_clearance
+        fade, below = (s < 0.0) & (s > -depth), s <= -depth
+        q[fade], slope[fade] = 0.5 * s[fade] ** 2 / depth, s[fade] / depth
+        q[below], slope[below] = -s[below] - 0.5 * depth, -1.0
+        assert fade.any() and below.any()  # the still water reaches through the fade
+    pair_pressure = p.p - rho0 * g * q
     dx = p.x[:, None] - p.x[None, :]
     dz = p.z[:, None] - p.z[None, :]
     r = np.hypot(dx, dz)
@@ -76,11 +87,7 @@ def reference_rates(scene, integrator):
     viscous_coeff = np.where(vr < 0.0, m_j * alpha * c0 * mu / (0.5 * (rho_i + rho_j)) * f, 0.0)
     ax = np.sum(pressure_coeff * pressure_x + viscous_coeff * dx, axis=1)
     az = np.sum(pressure_coeff * pressure_z + viscous_coeff * dz, axis=1) - g
-    if integrator.split_depth > 0.0:
-        # the reference's gradient, added exactly: -(rho0 g / rho_i) dq/dz
-        s = p.z + integrator.split_clearance
-        slope = np.where(s >= 0.0, 0.0, np.where(s > -integrator.split_depth, s / integrator.split_depth, -1.0))
-        az -= g * rho0 / p.rho * slope
+    az -= g * rho0 / p.rho * slope
     return ax[fluid], az[fluid], drho, np.max(np.abs(mu), axis=1)
 
 
