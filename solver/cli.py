@@ -14,7 +14,7 @@ import sys
 import threading
 from pathlib import Path
 
-from .library_threads import cap_library_threads, let_idle_openmp_threads_sleep, openmp_wait_policy
+from .library_threads import cap_library_threads, let_idle_openmp_threads_sleep, library_thread_cap, openmp_wait_policy
 
 #: the names of solver.bench.VARIANTS (not imported here: that would load numba for --help)
 BENCH_VARIANTS = ("wcsph", "wcsph_plain", "wcsph_every_l", "isph")
@@ -81,6 +81,11 @@ def _interrupt(signum, frame):
 
 
 def _cmd_run(args) -> int:
+    if args.threads is not None and args.threads >= 1:
+        # first: the scene modules load numpy, which sizes the pools then (this stood after that
+        # import from 2026-12-18 to 2026-12-24 and capped nothing; Snakemake's jobs were capped
+        # all along, by the variables Snakemake itself sets from a rule's threads)
+        cap_library_threads(args.threads)
     from .config import ConfigError
     from .scenes import build_scene, load_config
 
@@ -91,8 +96,6 @@ def _cmd_run(args) -> int:
         return _error(f"--output folder {str(out.parent)!r} does not exist; create it first")
     if args.threads is not None and args.threads < 1:
         return _error(f"--threads must be >= 1, got {args.threads}")
-    if args.threads is not None:
-        cap_library_threads(args.threads)
     if args.checkpoint_every is not None and not args.checkpoint_every > 0:
         return _error(f"--checkpoint-every must be a positive number of simulated seconds, got {args.checkpoint_every}")
     try:
@@ -156,6 +159,7 @@ def _cmd_run(args) -> int:
         neighbour_list_builds=summary.neighbour_builds,
         **({} if summary.correction_builds is None else {"correction_matrix_builds": summary.correction_builds}),
         numba_threads=numba.get_num_threads(),
+        library_threads="uncapped" if library_thread_cap() is None else library_thread_cap(),
         openmp_wait_policy=openmp_wait_policy(),
     )
     print(

@@ -51,6 +51,29 @@ def test_threads_cap_the_numerical_libraries_pools_unless_the_environment_sets_t
     assert pools("loaded") == ["-", "-", "-"]
 
 
+def test_run_with_threads_caps_the_pools_before_the_scene_modules_load_numpy(tmp_path):
+    """Through the command line itself: ``solver run --threads 1`` with no pool variable set runs
+    under a cap of 1 and records it. Until 2026-12-24 the cap came after the scene modules had
+    loaded numpy, so it capped nothing, and a hand run with ``--threads 1`` was another
+    round-off realisation than the test suite's (whose workers cap the pools): the R/dx = 10
+    semicircle failed in one and completed in the other."""
+    import os
+
+    import xarray as xr
+
+    from solver.library_threads import LIBRARY_THREAD_VARIABLES
+
+    env = {k: v for k, v in os.environ.items() if k not in LIBRARY_THREAD_VARIABLES}
+    out = {}
+    for threads in ("1", None):
+        out[threads] = tmp_path / f"run_{threads}.nc"
+        argv = [sys.executable, "-m", "solver", "run", "still_water", "-o", str(out[threads]), "--no-progress", "--set", "time.end=0.01"]
+        done = subprocess.run(argv + (["--threads", threads] if threads else []), env=env, capture_output=True, text=True, timeout=600)
+        assert done.returncode == 0, done.stderr[-2000:]
+    assert xr.load_dataset(out["1"]).attrs["library_threads"] == 1
+    assert xr.load_dataset(out[None]).attrs["library_threads"] == "uncapped"
+
+
 def test_bench_measures_each_thread_count_on_library_pools_of_that_size():
     """A library pool is sized when numpy loads, so the benchmark runs each thread count in a
     process of its own whose OpenBLAS / OpenMP pools are capped at it: otherwise its one-thread
