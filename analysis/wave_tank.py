@@ -244,6 +244,7 @@ DEFAULT_H_OVER_DX = _SCHEMA["resolution"]["h_over_dx"].default
 DEFAULT_CFL = _SCHEMA["time"]["cfl"].default
 DEFAULT_VISCOSITY = _SCHEMA["fluid"]["viscosity"].default
 DEFAULT_CONSISTENT_OPERATORS = _SCHEMA["isph"]["consistent_operators"].default
+DEFAULT_WALL_STABILISATION = _SCHEMA["isph"]["wall_stabilisation"].default
 DEFAULT_WALLS = _SCHEMA["wcsph"]["boundary"].default
 DEFAULT_GRADIENT_CORRECTION = _SCHEMA["wcsph"]["gradient_correction"].default
 DEFAULT_CORRECTION_MIN_DETERMINANT = _SCHEMA["wcsph"]["correction_min_determinant"].default
@@ -256,7 +257,7 @@ DEFAULT_SPLIT_DEPTH = _SCHEMA["wcsph"]["split_depth"].default
 def method_label(solver: str, config: dict) -> str:
     """The solver, with the kernel, h/dx, Courant number, viscosity model, (WCSPH) wall model,
     pressure-gradient correction (where it acts, how long its matrices are kept), pressure form and hydrostatic split depth, and (ISPH) operator
-    set where they differ from the defaults: runs
+    set and wall stabilisation where they differ from the defaults: runs
     of one solver at two discretisations are two methods in the study's tables and figures."""
     kernel = config.get("kernel", DEFAULT_KERNEL)
     h_over_dx = float(config.get("resolution", {}).get("h_over_dx", DEFAULT_H_OVER_DX))
@@ -293,6 +294,9 @@ def method_label(solver: str, config: dict) -> str:
     consistent = config.get("isph", {}).get("consistent_operators", DEFAULT_CONSISTENT_OPERATORS)
     if solver == "isph" and consistent != DEFAULT_CONSISTENT_OPERATORS:
         label += " consistent operators" if consistent else " plain operators"
+    wall_stabilisation = float(config.get("isph", {}).get("wall_stabilisation", DEFAULT_WALL_STABILISATION))
+    if solver == "isph" and not math.isclose(wall_stabilisation, DEFAULT_WALL_STABILISATION):
+        label += f" wall stabilisation {wall_stabilisation:g}"
     return label
 
 

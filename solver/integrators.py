@@ -332,7 +332,7 @@ class IsphIntegrator:
         # Dirichlet at the free surface itself, half a spacing outside the surface particle's
         # centre along its normal (where the wave gauge also puts the surface): p = rho0 g n_z dx/2
         surface_pressure = self.rho0 * self.g * 0.5 * self.dx * np.maximum(self.normal_z, 0.0)
-        matrix, rhs = isph.assemble_ppe(p.x, p.z, volume, p.kind, self.surface, surface_pressure, nl.start, nl.index, self.kernel, self.h, self.rho0, dt, self.div, self.g, self.wall_ax, self.wall_az, self.lxx, self.lxz, self.lzz, self._density_source(dt), corrected, p.p, self.opts.consistent_operators, self.divergence_l)
+        matrix, rhs = isph.assemble_ppe(p.x, p.z, volume, p.kind, self.surface, surface_pressure, nl.start, nl.index, self.kernel, self.h, self.rho0, dt, self.div, self.g, self.wall_ax, self.wall_az, self.lxx, self.lxz, self.lzz, self._density_source(dt), corrected, p.p, self.opts.consistent_operators, self.divergence_l, self.opts.wall_stabilisation)
         norm_b = float(np.linalg.norm(rhs))
         if norm_b == 0.0:
             p.p[:] = 0.0

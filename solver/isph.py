@@ -449,7 +449,8 @@ CORNER_NARROW_SHARE = 0.3
 #: hydrostatic) in the last two columns, which blew particles through the wall within a step.
 #: N penalises the mode; the lag makes the term vanish for a steady pressure, where a plain
 #: blend (1 - eps) D G + eps N, which counts the wall twice, costs 1.5% of the hydrostatic
-#: pressure at eps = 0.02 and 7% at 0.1.
+#: pressure at eps = 0.02 and 7% at 0.1. The default of ``isph.wall_stabilisation``: next to the
+#: staircase of a moving body the mode grows at it (README, "Vugts' semicircle").
 WALL_STABILISATION = 0.05
 
 #: with ``isph.consistent_operators``, a narrow Laplacian row whose quadratic moment is below this
@@ -477,7 +478,7 @@ def quadratic_row_scale(matrix, x, z):
     return np.where(usable, 1.0 / np.where(usable, moment, 1.0), 1.0)
 
 
-def assemble_ppe(x, z, volume, kind, surface, surface_pressure, start, index, kernel, h, rho0, dt, div, gravity, wall_ax, wall_az, lxx, lxz, lzz, density_source=None, first_derivative_correction=True, previous_pressure=None, consistent_operators=False, divergence_l=None):
+def assemble_ppe(x, z, volume, kind, surface, surface_pressure, start, index, kernel, h, rho0, dt, div, gravity, wall_ax, wall_az, lxx, lxz, lzz, density_source=None, first_derivative_correction=True, previous_pressure=None, consistent_operators=False, divergence_l=None, wall_stabilisation=WALL_STABILISATION):
     """The PPE matrix (CSR) and right-hand side (module docstring).
 
     * Fluid rows whose support reaches a wall: the composition D G of the divergence and the
@@ -494,8 +495,8 @@ def assemble_ppe(x, z, volume, kind, surface, surface_pressure, start, index, ke
     M-matrix row that cannot make the system singular (the corrected rows can, in disordered
     arrangements: the integrator falls back to the plain rows when a solve fails).
     With ``previous_pressure`` (the last step's), the wall rows that are not also near the
-    surface carry the time-lagged stabilisation ``WALL_STABILISATION`` against D G's odd-even
-    modes.
+    surface carry the time-lagged stabilisation of weight ``wall_stabilisation`` (the scene's
+    ``isph.wall_stabilisation``) against D G's odd-even modes.
     With ``consistent_operators`` the D of the D G rows is the renormalised divergence (as ``div``
     must then be) and each narrow row is scaled by ``quadratic_row_scale``: divergence and
     gradient exact for linear fields, the Laplacian for |r - r_i|^2, up to the free surface. The
@@ -511,7 +512,7 @@ def assemble_ppe(x, z, volume, kind, surface, surface_pressure, start, index, ke
     on_surface = fluid & (surface != 0)
     interior = fluid & ~on_surface
     weight = composed_row_weight(x, z, kind, surface, start, index, h) * interior
-    eps = WALL_STABILISATION if previous_pressure is not None else 0.0
+    eps = wall_stabilisation if previous_pressure is not None else 0.0
     stabilised = weight == 1.0  # the pure D G rows
     weight = weight - eps * stabilised
     if consistent_operators:

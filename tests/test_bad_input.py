@@ -32,6 +32,7 @@ CASES = [
     ("scene: still_water\nresolution: {dx: 1.0e-6}\n", [], ["resolution.dx", "particles, more than 5,000,000", "use dx >="]),
     (None, [], ["does not exist"]),
     ("scene: still_water\nsolver: isph\nisph: {pressure_floor: 100.0}\n", [], ["isph.pressure_floor", "<= 0"]),
+    ("scene: still_water\nsolver: isph\nisph: {wall_stabilisation: 1.5}\n", [], ["isph.wall_stabilisation", "<= 1"]),
     # wave tank: physically or geometrically impossible waves and tanks
     ("scene: wave_tank\nwave: {kd: 1.0, steepness: 0.15}\n", [], ["wave.steepness", "breaking limit 0.142 tanh(kd)", "use H <="]),
     ("scene: wave_tank\nwave: {kd: 1.0, steepness: null, height: 0.5}\n", [], ["wave.height", "breaking limit"]),

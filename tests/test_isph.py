@@ -206,11 +206,14 @@ def test_the_divergence_is_renormalised_only_where_the_support_is_full_enough():
     assert not np.allclose(gradient_l[0][top], 1.0)
 
 
-def test_wall_stabilisation_keeps_a_steady_pressure_and_removes_the_odd_even_mode():
+@pytest.mark.parametrize("eps", [isph.WALL_STABILISATION, 0.5])
+def test_wall_stabilisation_keeps_a_steady_pressure_and_removes_the_odd_even_mode(eps):
     """With the last step's pressure p_prev, the wall rows solve D G p + eps (N - D G)(p - p_prev)
     = source: a pressure that solved the unstabilised system is again the solution (the term
     vanishes for a steady pressure). The odd-even mode it removes appeared in a 12,731-particle
-    wave tank (``isph.WALL_STABILISATION``), too large for a unit test."""
+    wave tank (``isph.WALL_STABILISATION``), too large for a unit test. Both the default eps and the
+    0.5 that the R/dx = 10 semicircle needs (``isph.wall_stabilisation``): the stabilised rows
+    change by exactly eps (N - D G), so twice eps changes them twice as much."""
     from scipy.sparse import linalg as splinalg
 
     x, z, kind, start, index, h, dx = tiny_tank()
@@ -227,8 +230,10 @@ def test_wall_stabilisation_keeps_a_steady_pressure_and_removes_the_odd_even_mod
     args = (x, z, volume, kind, surface, p_surface, start, index, QUARTIC, h, RHO, dt, div, G, zeros, zeros, lxx, lxz, lzz)
     A0, b0 = isph.assemble_ppe(*args)
     p0 = splinalg.spsolve(A0.tocsc(), b0)
-    A1, b1 = isph.assemble_ppe(*args, previous_pressure=p0)
+    A1, b1 = isph.assemble_ppe(*args, previous_pressure=p0, wall_stabilisation=eps)
     assert abs(A1 - A0).max() > 1e-3 * abs(A0).max()  # the wall rows did change
+    A2, _ = isph.assemble_ppe(*args, previous_pressure=p0, wall_stabilisation=2 * eps)
+    np.testing.assert_allclose((A2 - A0).toarray(), 2 * (A1 - A0).toarray(), rtol=1e-9, atol=1e-12 * abs(A0).max())
     np.testing.assert_allclose(splinalg.spsolve(A1.tocsc(), b1), p0, rtol=1e-10, atol=1e-8 * RHO * G)
     # the stabilised rows are the pure D G rows: (1 - eps) D G + eps N, with eps (N - D G) p_prev as source
     weight = isph.composed_row_weight(x, z, kind, surface, start, index, h)
@@ -236,6 +241,12 @@ def test_wall_stabilisation_keeps_a_steady_pressure_and_removes_the_odd_even_mod
     assert rows.sum() >= 4
     np.testing.assert_allclose((b1 - b0)[~rows], 0.0, atol=1e-12 * np.abs(b0).max())
     np.testing.assert_allclose((b1 - b0)[rows], ((A1 - A0) @ p0)[rows], rtol=1e-9, atol=1e-9 * np.abs(b0).max())
+
+
+def test_the_scene_s_wall_stabilisation_defaults_to_the_module_s():
+    from solver.scenes.common import common_schema
+
+    assert common_schema("sway_section")["isph"]["wall_stabilisation"].default == isph.WALL_STABILISATION
 
 
 def run(tmp_path, scene, *overrides, name="run.nc", expect=0):

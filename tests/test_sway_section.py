@@ -511,35 +511,28 @@ def test_isph_large_sway_without_tension_stays_below_the_body_s_work(tmp_path):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(
-    strict=True,
-    raises=AssertionError,
-    reason="the R/dx = 10 ISPH run blows up before its 4.6 s in 4 of 5 round-off realisations tried "
-    "(2026-12-24: default seed 3.39 s, seeds 1 and 2 at 3.46 and 4.58 s, the build that recorded the "
-    "numbers below at 4.00 s; README, 'Vugts' semicircle')",
-)
 def test_isph_semicircle_at_twice_the_resolution_radiates_and_matches_potential_flow(tmp_path):
-    """Vugts' semicircle at omega' = 1, R/dx = 10 (15,048 particles: 349 s as a test on one
-    thread, the machine shared), with the divergence window: what R/dx = 5 misses (SEMICIRCLE_WINDOW_REGRESSION) it
-    meets here. Measured in one hand run (2026-12-22): radiated wave -0.1%, a22' 0.406 (+6.3%
-    against potential flow, +4.0% against Vugts), b22' 0.788 (+5.5%), force phase +0.2 deg.
-    Bounds as at R/dx = 5: 10% on the wave and on a22 against either reference, 5 deg on the
-    phase, 10% on b22.
+    """Vugts' semicircle at omega' = 1, R/dx = 10 (15,048 particles, 4.6 s: about 225 s on one
+    thread), the full study grid's ISPH method: with the divergence window and
+    ``isph.wall_stabilisation: 0.5``. Bounds as at R/dx = 5: 10% on the radiated wave and on a22
+    against either reference, 5 deg on the force phase, 10% on b22.
 
-    That run was not typical. Re-run on one thread on 2026-12-24, the scene failed its health
-    check in four of the five realisations tried (the fifth, a command-line run of the default
-    seed, was stopped calm at 3.45 s). The default seed fails at t = 3.47 s: the kinetic energy jumps
-    from 0.59 to 5944 J/m within one sample between 3.39 and 3.41 s, then particles escape. Seed
-    1 fails at 3.46 s and seed 2 at 4.58 s, and the commit that recorded the numbers (e2990a8)
-    fails at 4.00 s (time step collapsed). So the failure is of the scene, not of a later change.
-    Strict: a run that completes must be compared again before this test claims it."""
+    At the default wall stabilisation 0.05 this scene failed its health check in 4 of the 6
+    round-off realisations tried (2026-12-24): the default seed at 3.47 s (the pressure next to
+    the section's lower quarter doubling every step from 3.349 s, the time step collapsing), seed 1
+    at 3.46 s with the BLAS pools uncapped. The one that completed (seed 1, pools capped at 1)
+    read a22' +0.5%, b22' +1.9%, radiated wave -0.6%, force phase -0.3 deg against potential flow.
+    At 0.5 the default seed and seeds 1 and 2 (pools capped at 1) all completed: a22' +1.9 / +4.9 /
+    +5.3%, b22' +7.1 / +4.3 / +8.7%, radiated wave -5.9 / -5.7 / -4.9%, force phase -1.1 / +0.1 /
+    -0.7 deg (README, "Vugts' semicircle")."""
     import yaml
 
     from analysis.sway_comparison import compare_sway
     from solver.cli import main
     from test_workflow import scene_generator
 
-    module, settings = scene_generator("sway_scene", "semicircle_sway")
+    module, settings = scene_generator("sway_scene", "semicircle_sway", config="full.yaml")
+    assert settings["methods"]["isph"]["wall_stabilisation"] == 0.5
     scene, out = tmp_path / "scene.yaml", tmp_path / "run.nc"
     assert module.main(["--method", "isph", "--omega-prime", "1.0", "--amplitude-over-draft", "0.1", "--draft-over-dx", "10", "--settings", yaml.safe_dump(settings), "-o", str(scene)]) == 0
     assert main(["run", str(scene), "-o", str(out), "--no-progress"]) == 0

@@ -213,13 +213,15 @@ def test_method_label_names_every_setting_that_differs_from_the_defaults():
     assert method_label("wcsph", {"wcsph": {"split_depth": 4.0}}) == "wcsph split over 4h"
     assert method_label("wcsph", {"wcsph": {"pressure_gradient": "symmetric", "split_depth": 4.0}}) == "wcsph symmetric pressure"  # no split to fade in
     assert method_label("isph", {"wcsph": {"split_depth": 4.0}}) == "isph"
+    assert method_label("isph", {"isph": {"wall_stabilisation": 0.5}}) == "isph wall stabilisation 0.5"
+    assert method_label("wcsph", {"isph": {"wall_stabilisation": 0.5}}) == "wcsph"
 
 
 def test_every_option_a_study_method_can_set_changes_its_label():
     """The study's wcsph_corrected and wcsph_wendland differ only in the gradient correction; while
     the label left it out, the figure drew the two as one method. Every model option a study
     method may set (workflow/scripts/wave_scene.py's METHOD_FIELDS), set away from its default,
-    must change the WCSPH label."""
+    must change the label of the solver it acts on."""
     import importlib.util
     from pathlib import Path
 
@@ -244,7 +246,8 @@ def test_every_option_a_study_method_can_set_changes_its_label():
             other = 0.5 * spec_.default if spec_.default else 0.25
         base = {group: dict(acts_with.get(key, {}))}
         changed = {group: {**base[group], field: other}}
-        assert method_label("wcsph", changed) != method_label("wcsph", base), key
+        solver = "isph" if group == "isph" else "wcsph"  # each option labels the solver it acts on
+        assert method_label(solver, changed) != method_label(solver, base), key
 
 
 def test_each_window_ends_before_a_reflection_from_the_damping_layer_can_return(tmp_path):

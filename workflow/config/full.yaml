@@ -78,7 +78,10 @@ sway:  # forced sway of a floating rectangle B/T = 2 at h/T = 5 (the radiation p
 semicircle_sway:  # Vugts' (1968) semicircle, R = B/2 = T, in forced sway: against his experiments and potential flow
   shape: semicircle
   methods:
-    isph: {solver: isph, cfl: 0.1}
+    # at R/dx = 10, next to the moving staircase, the wall rows' odd-even pressure mode grew at the
+    # default wall stabilisation 0.05 and failed the run in 4 of 6 realisations tried; at 0.5 three
+    # seeds completed, their radiated wave 5-6 points lower (README, "Vugts' semicircle")
+    isph: {solver: isph, cfl: 0.1, wall_stabilisation: 0.5}
     wcsph: {solver: wcsph, gradient_correction: false}
     wcsph_wendland: {solver: wcsph, kernel: wendland_c2, h_over_dx: 1.7, gradient_correction: false}
   omega_prime: [0.4, 0.6, 0.8, 0.9, 1.0, 1.1, 1.2, 1.35]  # inside the experiments' range (a22' to 1.36, b22' to 1.49)

@@ -38,6 +38,7 @@ METHOD_FIELDS = {
     "correction_blend_width": ("wcsph", "correction_blend_width"),
     "correction_refresh": ("wcsph", "correction_refresh"),
     "split_depth": ("wcsph", "split_depth"),
+    "wall_stabilisation": ("isph", "wall_stabilisation"),
 }
 METHOD_KEYS = {"solver", "kernel", "h_over_dx", "cfl", *METHOD_FIELDS}
 #: options an ISPH run would ignore, every one of the scene's wcsph section: its dummies always take
@@ -46,6 +47,8 @@ WCSPH_ONLY = {
     key: "a WCSPH wall model" if key == "boundary" else "a WCSPH option (ISPH always renormalises its gradients)"
     for key, (group, _) in METHOD_FIELDS.items() if group == "wcsph"
 }
+#: and the options a WCSPH run would ignore: its pressure is not solved for
+ISPH_ONLY = {key: "an ISPH option (a WCSPH run solves no pressure equation)" for key, (group, _) in METHOD_FIELDS.items() if group == "isph"}
 SCENE_SCHEMA = common_schema("wave_tank")
 
 
@@ -81,6 +84,9 @@ def method_settings(name: str, settings: dict, section: str = "wave_tank") -> di
         raise SystemExit(f"error: {section}.methods.{name} needs 'solver' and allows only {', '.join(sorted(METHOD_KEYS))}; got {', '.join(sorted(method))}")
     for key, what in WCSPH_ONLY.items():
         if key in method and method["solver"] != "wcsph":
+            raise SystemExit(f"error: {section}.methods.{name}.{key} is {what}; remove it from this {method['solver']} method")
+    for key, what in ISPH_ONLY.items():
+        if key in method and method["solver"] != "isph":
             raise SystemExit(f"error: {section}.methods.{name}.{key} is {what}; remove it from this {method['solver']} method")
     for key, (group, field) in METHOD_FIELDS.items():
         if key not in method:
