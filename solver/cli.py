@@ -81,10 +81,11 @@ def _interrupt(signum, frame):
 
 
 def _cmd_run(args) -> int:
-    if args.threads is not None and args.threads >= 1:
-        # first: the scene modules load numpy, which sizes the pools then (this stood after that
-        # import from 2026-12-18 to 2026-12-24 and capped nothing; Snakemake's jobs were capped
-        # all along, by the variables Snakemake itself sets from a rule's threads)
+    if args.threads is not None and args.threads < 1:
+        return _error(f"--threads must be >= 1, got {args.threads}")
+    if args.threads is not None:
+        # before the scene modules load numpy, which sizes the pools then (after that import,
+        # as until 2026-12-24, it capped nothing)
         cap_library_threads(args.threads)
     from .config import ConfigError
     from .scenes import build_scene, load_config
@@ -94,8 +95,6 @@ def _cmd_run(args) -> int:
         return _error(f"--output must name a .nc file, got {str(out)!r}")
     if not out.parent.exists():
         return _error(f"--output folder {str(out.parent)!r} does not exist; create it first")
-    if args.threads is not None and args.threads < 1:
-        return _error(f"--threads must be >= 1, got {args.threads}")
     if args.checkpoint_every is not None and not args.checkpoint_every > 0:
         return _error(f"--checkpoint-every must be a positive number of simulated seconds, got {args.checkpoint_every}")
     try:

@@ -254,6 +254,26 @@ def test_wave_scene_method_sets_where_the_gradient_correction_acts(tmp_path):
     assert not (tmp_path / "x.yaml").exists()
 
 
+def test_wave_scene_method_sets_the_isph_wall_stabilisation_and_refuses_it_on_wcsph(tmp_path):
+    """``wall_stabilisation`` becomes an ISPH method's ``isph.wall_stabilisation``; a WCSPH method,
+    which solves no pressure equation, may not set it."""
+    import pytest
+    import yaml
+
+    from solver.scenes import load_config
+
+    module, settings = wave_scene_generator()
+    settings["methods"]["held"] = {"solver": "isph", "wall_stabilisation": 0.5}
+    out = tmp_path / "scene.yaml"
+    args = ["--kd", "1.0", "--depth-over-dx", "10", "--settings"]
+    assert module.main(["--method", "held", *args, yaml.safe_dump(settings), "-o", str(out)]) == 0
+    assert load_config(str(out)).isph.wall_stabilisation == 0.5
+    settings["methods"]["wcsph_held"] = {"solver": "wcsph", "wall_stabilisation": 0.5}
+    with pytest.raises(SystemExit, match="methods.wcsph_held.wall_stabilisation is an ISPH option"):
+        module.main(["--method", "wcsph_held", *args, yaml.safe_dump(settings), "-o", str(tmp_path / "x.yaml")])
+    assert not (tmp_path / "x.yaml").exists()
+
+
 def test_sway_scene_of_the_grid_gives_the_force_its_steady_window(tmp_path):
     """The sway generator writes a valid sway_section scene whose simulated time and tank give
     the force fit the configured number of whole periods before a reflection could return."""

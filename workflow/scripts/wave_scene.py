@@ -41,14 +41,14 @@ METHOD_FIELDS = {
     "wall_stabilisation": ("isph", "wall_stabilisation"),
 }
 METHOD_KEYS = {"solver", "kernel", "h_over_dx", "cfl", *METHOD_FIELDS}
-#: options an ISPH run would ignore, every one of the scene's wcsph section: its dummies always take
-#: the extrapolated pressure, as rows of its PPE, and its gradients are always renormalised
-WCSPH_ONLY = {
-    key: "a WCSPH wall model" if key == "boundary" else "a WCSPH option (ISPH always renormalises its gradients)"
-    for key, (group, _) in METHOD_FIELDS.items() if group == "wcsph"
+#: the solver that reads each option of a solver's own scene section, and what to call it when a
+#: method of the other solver sets it: ISPH's dummies always take the extrapolated pressure, as
+#: rows of its PPE, and its gradients are always renormalised; WCSPH solves no pressure equation
+SOLVER_OPTION = {"wcsph": "a WCSPH option (ISPH always renormalises its gradients)", "isph": "an ISPH option (a WCSPH run solves no pressure equation)"}
+SOLVER_ONLY = {
+    key: (group, "a WCSPH wall model" if key == "boundary" else SOLVER_OPTION[group])
+    for key, (group, _) in METHOD_FIELDS.items() if group in SOLVER_OPTION
 }
-#: and the options a WCSPH run would ignore: its pressure is not solved for
-ISPH_ONLY = {key: "an ISPH option (a WCSPH run solves no pressure equation)" for key, (group, _) in METHOD_FIELDS.items() if group == "isph"}
 SCENE_SCHEMA = common_schema("wave_tank")
 
 
@@ -82,11 +82,8 @@ def method_settings(name: str, settings: dict, section: str = "wave_tank") -> di
     unknown = set(method) - METHOD_KEYS
     if unknown or "solver" not in method:
         raise SystemExit(f"error: {section}.methods.{name} needs 'solver' and allows only {', '.join(sorted(METHOD_KEYS))}; got {', '.join(sorted(method))}")
-    for key, what in WCSPH_ONLY.items():
-        if key in method and method["solver"] != "wcsph":
-            raise SystemExit(f"error: {section}.methods.{name}.{key} is {what}; remove it from this {method['solver']} method")
-    for key, what in ISPH_ONLY.items():
-        if key in method and method["solver"] != "isph":
+    for key, (solver, what) in SOLVER_ONLY.items():
+        if key in method and method["solver"] != solver:
             raise SystemExit(f"error: {section}.methods.{name}.{key} is {what}; remove it from this {method['solver']} method")
     for key, (group, field) in METHOD_FIELDS.items():
         if key not in method:
